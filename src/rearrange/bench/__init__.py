@@ -1,0 +1,1 @@
+"""Benchmark harness: sweep configs, isolated runs, executors, the results store, reports."""

@@ -1,0 +1,3 @@
+"""`rearrange` sub-commands (core); filled in by its owner."""
+
+from rearrange.cli.app import app  # noqa: F401

@@ -1,0 +1,1 @@
+"""Geometry: the region graph (faces, labels, adjacency) and real paths for moves."""

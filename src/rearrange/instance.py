@@ -1,0 +1,311 @@
+"""Rearrangement instances: the ``rearrangement-instance/1`` format, its validation and geometry.
+
+An instance is a workspace (a rectangle or a polygon with holes), a disc radius, and the start
+and goal centres of every disc, plus optional candidate buffer centres.  Loading validates
+everything and raises :class:`InstanceError` with a message that names the offending field,
+disc or pair, so that a user never sees a traceback for a bad file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import shapely
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from shapely.geometry import Polygon, box
+
+INSTANCE_FORMAT = "rearrangement-instance/1"
+
+#: Relative tolerance (times the workspace size) used by validation and the plan checker.
+RELATIVE_TOLERANCE = 1e-9
+
+Point = tuple[float, float]
+
+
+class InstanceError(ValueError):
+    """A rearrangement instance (or the file holding it) is invalid; the message says why."""
+
+
+def _finite_point(value: Any, where: str) -> Point:
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise ValueError(f"{where} must be a pair [x, y], got {value!r}")
+    out = []
+    for axis, v in zip("xy", value, strict=True):
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise ValueError(f"{where} {axis} must be a number, got {v!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"{where} {axis} is {v}, which is not a finite number")
+        out.append(float(v))
+    return (out[0], out[1])
+
+
+class RectangleWorkspace(BaseModel):
+    """The axis-aligned rectangle ``[0, width] x [0, height]``."""
+
+    model_config = ConfigDict(extra="forbid")
+    width: float = Field(gt=0, allow_inf_nan=False)
+    height: float = Field(gt=0, allow_inf_nan=False)
+
+    def shape(self) -> Polygon:
+        return box(0.0, 0.0, self.width, self.height)
+
+
+class PolygonWorkspace(BaseModel):
+    """A simple polygon (counter-clockwise or not) with optional holes (fixed obstacles)."""
+
+    model_config = ConfigDict(extra="forbid")
+    polygon: list[Point]
+    holes: list[list[Point]] = Field(default_factory=list)
+
+    @field_validator("polygon", mode="before")
+    @classmethod
+    def _check_outline(cls, v: Any) -> Any:
+        if not isinstance(v, list) or len(v) < 3:
+            raise ValueError("workspace.polygon needs at least 3 vertices [x, y]")
+        return [_finite_point(p, f"workspace.polygon[{i}]") for i, p in enumerate(v)]
+
+    @field_validator("holes", mode="before")
+    @classmethod
+    def _check_holes(cls, v: Any) -> Any:
+        if not isinstance(v, list):
+            raise ValueError("workspace.holes must be a list of polygons")
+        out = []
+        for h, ring in enumerate(v):
+            if not isinstance(ring, list) or len(ring) < 3:
+                raise ValueError(f"workspace.holes[{h}] needs at least 3 vertices [x, y]")
+            out.append([_finite_point(p, f"workspace.holes[{h}][{i}]") for i, p in enumerate(ring)])
+        return out
+
+    @model_validator(mode="after")
+    def _check_valid(self) -> PolygonWorkspace:
+        poly = self.shape()
+        if not poly.is_valid:
+            reason = shapely.is_valid_reason(poly)
+            raise ValueError(f"workspace polygon is invalid: {reason}")
+        if poly.area <= 0:
+            raise ValueError("workspace polygon has zero area")
+        return self
+
+    def shape(self) -> Polygon:
+        return Polygon(self.polygon, self.holes)
+
+
+class Instance(BaseModel):
+    """A uniform-disc rearrangement problem (format ``rearrangement-instance/1``).
+
+    Object ``i`` starts at ``starts[i]`` and must end at ``goals[i]``; every disc has radius
+    ``radius``.  ``buffers`` are optional candidate parking centres.
+
+    Examples
+    --------
+    >>> inst = Instance.model_validate({
+    ...     "format": "rearrangement-instance/1",
+    ...     "workspace": {"width": 10, "height": 10}, "radius": 1,
+    ...     "starts": [[2, 2]], "goals": [[8, 8]]})
+    >>> inst.n
+    1
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, ignored_types=(cached_property,))
+
+    format: Literal["rearrangement-instance/1"] = INSTANCE_FORMAT
+    workspace: RectangleWorkspace | PolygonWorkspace
+    radius: float = Field(gt=0, allow_inf_nan=False)
+    starts: list[Point]
+    goals: list[Point]
+    buffers: list[Point] = Field(default_factory=list)
+    metadata: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("workspace", mode="before")
+    @classmethod
+    def _pick_workspace(cls, v: Any) -> Any:
+        if isinstance(v, dict):
+            if "polygon" in v:
+                return PolygonWorkspace.model_validate(v)
+            if "width" in v or "height" in v:
+                return RectangleWorkspace.model_validate(v)
+            raise ValueError('workspace needs either "width" and "height" or "polygon"')
+        return v
+
+    @field_validator("starts", "goals", "buffers", mode="before")
+    @classmethod
+    def _check_points(cls, v: Any, info: Any) -> Any:
+        if not isinstance(v, list):
+            raise ValueError(f"{info.field_name} must be a list of [x, y] pairs")
+        return [_finite_point(p, f"{info.field_name}[{i}]") for i, p in enumerate(v)]
+
+    @model_validator(mode="after")
+    def _check_geometry(self) -> Instance:
+        if len(self.starts) != len(self.goals):
+            raise ValueError(
+                f"starts has {len(self.starts)} discs but goals has {len(self.goals)}; "
+                "object i starts at starts[i] and ends at goals[i]"
+            )
+        tol = self.tolerance
+        boundary = self.workspace_polygon.boundary
+        ws = self.workspace_polygon
+        for name in ("starts", "goals", "buffers"):
+            pts = getattr(self, name)
+            for i, (x, y) in enumerate(pts):
+                p = shapely.Point(x, y)
+                if not ws.covers(p):
+                    inside_hole = any(Polygon(h).contains(p) for h in ws.interiors)
+                    where = "inside an obstacle hole" if inside_hole else "outside the workspace"
+                    raise ValueError(
+                        f"{name}[{i}] centre ({x:g}, {y:g}) is {where} "
+                        f"(by {boundary.distance(p):.6g})"
+                    )
+                clearance = boundary.distance(p)
+                if clearance < self.radius - tol:
+                    raise ValueError(
+                        f"{name}[{i}] at ({x:g}, {y:g}) pokes out of the workspace"
+                        f"{' or into a hole' if ws.interiors else ''} by "
+                        f"{self.radius - clearance:.6g} (its centre is {clearance:.6g} from the "
+                        f"boundary, the radius is {self.radius:g})"
+                    )
+            if name == "buffers":
+                continue
+            arr = np.asarray(pts, dtype=float).reshape(-1, 2)
+            if len(arr) > 1:
+                i, j, dist = _closest_pair_below(arr, 2 * self.radius - tol)
+                if i >= 0:
+                    raise ValueError(
+                        f"{name}[{i}] and {name}[{j}] overlap: their centres are {dist:.6g} "
+                        f"apart, at least {2 * self.radius:g} (2 x radius) is needed"
+                    )
+        return self
+
+    # ----------------------------------------------------------------- derived geometry
+    @property
+    def n(self) -> int:
+        """Number of objects."""
+        return len(self.starts)
+
+    @cached_property
+    def workspace_polygon(self) -> Polygon:
+        """The workspace as a shapely polygon (exact)."""
+        return self.workspace.shape()
+
+    @cached_property
+    def size(self) -> float:
+        """The workspace's size: the larger side of its bounding box."""
+        x0, y0, x1, y1 = self.workspace_polygon.bounds
+        return max(x1 - x0, y1 - y0)
+
+    @property
+    def tolerance(self) -> float:
+        """Absolute geometric tolerance: ``RELATIVE_TOLERANCE`` times the workspace size."""
+        return RELATIVE_TOLERANCE * self.size
+
+    @cached_property
+    def free_space(self) -> Polygon:
+        """Where a disc centre may be: the workspace eroded by the radius, conservatively.
+
+        A rectangle erodes exactly.  A polygon is eroded by a radius slightly larger than
+        ``radius`` so that the polygonal approximation of the rounded corners around holes
+        and reflex vertices lies inside the true eroded set: sound, never too generous.
+        """
+        r = self.radius
+        if isinstance(self.workspace, RectangleWorkspace):
+            w, h = self.workspace.width, self.workspace.height
+            if w < 2 * r or h < 2 * r:
+                return Polygon()
+            return box(r, r, w - r, h - r)
+        quad = 32
+        grown = r / math.cos(math.pi / (4 * quad))
+        eroded = self.workspace_polygon.buffer(-grown, quad_segs=quad, join_style="round")
+        return eroded  # type: ignore[return-value]
+
+    def poses(self) -> np.ndarray:
+        """All pose centres as an array ``(2n + b, 2)``: starts, then goals, then buffers."""
+        pts = list(self.starts) + list(self.goals) + list(self.buffers)
+        return np.asarray(pts, dtype=float).reshape(-1, 2)
+
+    def to_json_dict(self) -> dict[str, Any]:
+        """The instance as the JSON-ready dictionary of the file format."""
+        return self.model_dump(mode="json", exclude_none=True)
+
+    def dumps(self) -> str:
+        return json.dumps(self.to_json_dict(), indent=2)
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(self.dumps() + "\n")
+
+    def __hash__(self) -> int:  # frozen pydantic models with lists are not hashable by default
+        return hash(self.dumps())
+
+
+def _closest_pair_below(points: np.ndarray, threshold: float) -> tuple[int, int, float]:
+    """The first pair (i < j) of points closer than ``threshold``, or ``(-1, -1, inf)``."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(points)
+    pairs = tree.query_pairs(max(threshold, 0.0), output_type="ndarray")
+    if len(pairs) == 0:
+        return -1, -1, math.inf
+    d = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+    bad = np.flatnonzero(d < threshold)
+    if len(bad) == 0:
+        return -1, -1, math.inf
+    order = np.lexsort((pairs[bad, 1], pairs[bad, 0]))
+    k = bad[order[0]]
+    return int(pairs[k, 0]), int(pairs[k, 1]), float(d[k])
+
+
+def _format_validation_error(err: ValidationError) -> str:
+    first = err.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"] if not str(p).startswith("function-"))
+    msg = first["msg"]
+    msg = msg.removeprefix("Value error, ")
+    if first["type"] == "missing":
+        return f"missing field '{loc}'"
+    if first["type"] == "extra_forbidden":
+        return f"unknown field '{loc}'"
+    if first["type"] == "literal_error" and loc == "format":
+        return f"unknown format {first.get('input')!r}: expected {INSTANCE_FORMAT!r}"
+    return f"{loc}: {msg}" if loc else msg
+
+
+def parse_instance(data: Any) -> Instance:
+    """Validate a decoded JSON value as an instance; raise :class:`InstanceError` if bad."""
+    if not isinstance(data, dict):
+        raise InstanceError("an instance must be a JSON object")
+    try:
+        return Instance.model_validate(data)
+    except ValidationError as err:
+        raise InstanceError(_format_validation_error(err)) from None
+
+
+def load_instance(path: str | Path) -> Instance:
+    """Read and validate an instance file; raise :class:`InstanceError` naming the problem."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as err:
+        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as err:
+        raise InstanceError(f"{p} is not valid JSON: {err}") from None
+    except ValueError as err:
+        raise InstanceError(f"{p}: {err}") from None
+    try:
+        return parse_instance(data)
+    except InstanceError as err:
+        raise InstanceError(f"{p}: {err}") from None
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a finite number (NaN and infinity are not allowed)")

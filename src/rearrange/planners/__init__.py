@@ -1,0 +1,28 @@
+"""Planners behind one interface (see :mod:`rearrange.planners.base`).
+
+Importing this package registers every planner module listed below.
+"""
+
+from rearrange.planners.base import (
+    Capabilities,
+    Move,
+    Planner,
+    PlannerResult,
+    Status,
+    get_planner,
+    planner_names,
+    register,
+)
+
+__all__ = [
+    "Capabilities",
+    "Move",
+    "Planner",
+    "PlannerResult",
+    "Status",
+    "get_planner",
+    "planner_names",
+    "register",
+]
+
+# Planner modules register themselves on import; add new ones here.

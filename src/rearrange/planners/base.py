@@ -1,0 +1,144 @@
+"""The planner interface, modelled on OMPL's concepts in plain Python.
+
+A planner is given a :class:`~rearrange.problem.Problem` (an instance with its region graph),
+a :class:`~rearrange.deadline.Deadline` it polls, and a private ``numpy.random.Generator``.
+It returns a :class:`PlannerResult`: a status, the symbolic moves when solved (which disc goes
+from which pose to which pose), and statistics.  Turning moves into polylines and checking
+them exactly is done once, for every planner, by :func:`rearrange.planners.run.solve`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from rearrange.deadline import Deadline
+    from rearrange.problem import Problem
+
+
+class Status(StrEnum):
+    """How a planner run ended."""
+
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"  # the planner's search space is exhausted without a solution
+    TIMEOUT = "timeout"
+    ERROR = "error"
+
+
+@dataclass(frozen=True)
+class Move:
+    """One transfer: object ``obj`` slides from pose index ``src`` to pose index ``dst``.
+
+    Pose indices are those of :class:`~rearrange.problem.Problem`: starts ``0..n-1``, goals
+    ``n..2n-1``, then buffers.  ``walk`` optionally carries the region-graph faces the planner
+    found for the move (a hint for the path finder; the path finder does not rely on it).
+    """
+
+    obj: int
+    src: int
+    dst: int
+    walk: tuple[int, ...] | None = None
+
+
+@dataclass
+class PlannerResult:
+    """What a planner returns: a status, the moves when solved (or best so far), statistics."""
+
+    status: Status
+    moves: list[Move] | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class Capabilities:
+    """What a planner promises."""
+
+    monotone_only: bool
+    complete: bool
+    optimal: bool
+    notes: str = ""
+
+
+@dataclass
+class NoOptions:
+    """A planner without parameters."""
+
+
+class PlannerOptionError(ValueError):
+    """A planner was given a parameter it does not have, or a value of the wrong type."""
+
+
+class Planner(ABC):
+    """Base class of every planner: declare ``name``, ``summary``, ``capabilities``, ``Options``.
+
+    ``Options`` is a dataclass whose fields are the planner's parameters with their defaults.
+    """
+
+    name: ClassVar[str]
+    summary: ClassVar[str]
+    capabilities: ClassVar[Capabilities]
+    Options: ClassVar[type] = NoOptions
+
+    def __init__(self, **params: Any) -> None:
+        known = {f.name: f for f in dataclasses.fields(self.Options)}
+        for key, value in params.items():
+            if key not in known:
+                names = ", ".join(sorted(known)) or "none"
+                raise PlannerOptionError(
+                    f"planner {self.name!r} has no parameter {key!r} (parameters: {names})"
+                )
+            default = getattr(self.Options(), key)
+            if isinstance(default, bool) and not isinstance(value, bool):
+                raise PlannerOptionError(f"{self.name}.{key} must be true or false, got {value!r}")
+            if (
+                isinstance(default, int | float)
+                and not isinstance(default, bool)
+                and (isinstance(value, bool) or not isinstance(value, int | float))
+            ):
+                raise PlannerOptionError(f"{self.name}.{key} must be a number, got {value!r}")
+        self.options = self.Options(**params)
+
+    @classmethod
+    def parameters(cls) -> dict[str, Any]:
+        """The planner's parameters and their defaults."""
+        return dataclasses.asdict(cls.Options())
+
+    @abstractmethod
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        """Solve ``problem`` before ``deadline``; never touch global random state."""
+
+
+_REGISTRY: dict[str, type[Planner]] = {}
+
+
+def register(cls: type[Planner]) -> type[Planner]:
+    """Class decorator adding a planner to the registry under ``cls.name``."""
+    if cls.name in _REGISTRY and _REGISTRY[cls.name] is not cls:
+        raise ValueError(f"two planners are named {cls.name!r}")
+    _REGISTRY[cls.name] = cls
+    return cls
+
+
+def planner_names() -> list[str]:
+    """Registered planner names, in registration order."""
+    from rearrange import planners  # noqa: F401  (importing the package registers them all)
+
+    return list(_REGISTRY)
+
+
+def get_planner(name: str) -> type[Planner]:
+    """The planner class registered as ``name``; ``KeyError`` with the known names if absent."""
+    from rearrange import planners  # noqa: F401
+
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        known = ", ".join(_REGISTRY)
+        raise KeyError(f"unknown planner {name!r} (known: {known})") from None

@@ -1,0 +1,1 @@
+"""Pictures: instances, region graphs, plans as stills and animations."""
