@@ -51,12 +51,28 @@ def _finite_point(value: Any, where: str) -> Point:
     return (out[0], out[1])
 
 
+def _positive_number(value: Any, where: str) -> float:
+    """``value`` as a float if it is a finite, strictly positive JSON number (not a bool/str)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ValueError(f"{where} must be a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{where} is {value}, which is not a finite number")
+    if value <= 0:
+        raise ValueError(f"{where} must be greater than 0, got {value!r}")
+    return float(value)
+
+
 class RectangleWorkspace(BaseModel):
     """The axis-aligned rectangle ``[0, width] x [0, height]``."""
 
     model_config = ConfigDict(extra="forbid")
     width: float = Field(gt=0, allow_inf_nan=False)
     height: float = Field(gt=0, allow_inf_nan=False)
+
+    @field_validator("width", "height", mode="before")
+    @classmethod
+    def _check_side(cls, v: Any, info: Any) -> Any:
+        return _positive_number(v, f"workspace.{info.field_name}")
 
     def shape(self) -> Polygon:
         return box(0.0, 0.0, self.width, self.height)
@@ -137,7 +153,17 @@ class Instance(BaseModel):
             if "width" in v or "height" in v:
                 return RectangleWorkspace.model_validate(v)
             raise ValueError('workspace needs either "width" and "height" or "polygon"')
-        return v
+        if isinstance(v, RectangleWorkspace | PolygonWorkspace):
+            return v
+        raise ValueError(
+            'workspace must be an object {"width", "height"} or {"polygon", "holes"}, '
+            f"got {v!r}"
+        )
+
+    @field_validator("radius", mode="before")
+    @classmethod
+    def _check_radius(cls, v: Any) -> Any:
+        return _positive_number(v, "radius")
 
     @field_validator("starts", "goals", "buffers", mode="before")
     @classmethod
@@ -153,39 +179,69 @@ class Instance(BaseModel):
                 f"starts has {len(self.starts)} discs but goals has {len(self.goals)}; "
                 "object i starts at starts[i] and ends at goals[i]"
             )
+        if not self.starts:
+            raise ValueError("starts is empty: an instance needs at least one object")
         tol = self.tolerance
-        boundary = self.workspace_polygon.boundary
-        ws = self.workspace_polygon
         for name in ("starts", "goals", "buffers"):
-            pts = getattr(self, name)
-            for i, (x, y) in enumerate(pts):
-                p = shapely.Point(x, y)
-                if not ws.covers(p):
-                    inside_hole = any(Polygon(h).contains(p) for h in ws.interiors)
-                    where = "inside an obstacle hole" if inside_hole else "outside the workspace"
-                    raise ValueError(
-                        f"{name}[{i}] centre ({x:g}, {y:g}) is {where} "
-                        f"(by {boundary.distance(p):.6g})"
-                    )
-                clearance = boundary.distance(p)
-                if clearance < self.radius - tol:
-                    raise ValueError(
-                        f"{name}[{i}] at ({x:g}, {y:g}) pokes out of the workspace"
-                        f"{' or into a hole' if ws.interiors else ''} by "
-                        f"{self.radius - clearance:.6g} (its centre is {clearance:.6g} from the "
-                        f"boundary, the radius is {self.radius:g})"
-                    )
-            if name == "buffers":
+            pts = np.asarray(getattr(self, name), dtype=float).reshape(-1, 2)
+            problem = self.placement_problem(pts)
+            if problem is not None:
+                i, what = problem
+                x, y = pts[i]
+                raise ValueError(f"{name}[{i}] at ({x:g}, {y:g}) {what}")
+            if name == "buffers":  # candidate buffers may overlap anything: they are options
                 continue
-            arr = np.asarray(pts, dtype=float).reshape(-1, 2)
-            if len(arr) > 1:
-                i, j, dist = _closest_pair_below(arr, 2 * self.radius - tol)
+            if len(pts) > 1:
+                i, j, dist = _closest_pair_below(pts, 2 * self.radius - tol)
                 if i >= 0:
                     raise ValueError(
                         f"{name}[{i}] and {name}[{j}] overlap: their centres are {dist:.6g} "
                         f"apart, at least {2 * self.radius:g} (2 x radius) is needed"
                     )
         return self
+
+    def placement_problem(self, points: np.ndarray) -> tuple[int, str] | None:
+        """The first disc centre in ``points`` whose disc leaves the workspace, and why.
+
+        A disc fits when its centre lies in the workspace polygon (not in a hole) and is at
+        least ``radius - tolerance`` from every boundary ring; touching the boundary is fine.
+        Returns ``(index, description)`` naming the ring and the overshoot, or ``None``.
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        if len(pts) == 0:
+            return None
+        ws = self.workspace_polygon
+        r, tol = self.radius, self.tolerance
+        rings = [ws.exterior, *ws.interiors]
+        names = ["the workspace boundary"] + [f"hole {h}" for h in range(len(ws.interiors))]
+        geoms = shapely.points(pts)
+        dist = shapely.distance(np.asarray(rings, dtype=object)[:, None], geoms[None, :])
+        inside = shapely.contains_xy(ws, pts[:, 0], pts[:, 1])
+        on_edge = dist.min(axis=0) == 0.0
+        bad = np.flatnonzero(~(inside | on_edge) | (dist.min(axis=0) < r - tol))
+        if len(bad) == 0:
+            return None
+        i = int(bad[0])
+        ring = int(np.argmin(dist[:, i]))
+        d = float(dist[ring, i])
+        if inside[i] or on_edge[i]:
+            where = "pokes out of the workspace" if ring == 0 else f"pokes into {names[ring]}"
+            return i, (
+                f"{where} by {r - d:.6g} (its centre is {d:.6g} from {names[ring]}, "
+                f"the radius is {r:g})"
+            )
+        for h, hole in enumerate(ws.interiors):
+            if shapely.contains_xy(Polygon(hole), *pts[i]):
+                d = float(dist[h + 1, i])
+                return i, (
+                    f"is inside hole {h} (an obstacle): its centre is {d:.6g} inside it, "
+                    f"so the disc overlaps the obstacle by {d + r:.6g}"
+                )
+        d = float(dist[0, i])
+        return i, (
+            f"is outside the workspace: its centre is {d:.6g} outside it, "
+            f"so the disc pokes out by {d + r:.6g}"
+        )
 
     # ----------------------------------------------------------------- derived geometry
     @property
@@ -264,47 +320,73 @@ def _closest_pair_below(points: np.ndarray, threshold: float) -> tuple[int, int,
     return int(pairs[k, 0]), int(pairs[k, 1]), float(d[k])
 
 
-def _format_validation_error(err: ValidationError) -> str:
+def format_validation_error(err: ValidationError, expected_format: str = INSTANCE_FORMAT) -> str:
+    """The first error of a pydantic ``ValidationError`` as one line naming the field."""
     first = err.errors()[0]
-    loc = ".".join(str(p) for p in first["loc"] if not str(p).startswith("function-"))
-    msg = first["msg"]
-    msg = msg.removeprefix("Value error, ")
+    parts = [str(p) for p in first["loc"] if not str(p).startswith("function-")]
+    loc = ""
+    for p in parts:  # lists index as field[3], objects as field.sub
+        loc += f"[{p}]" if p.isdigit() else (f".{p}" if loc else p)
+    msg = str(first["msg"]).removeprefix("Value error, ")
     if first["type"] == "missing":
         return f"missing field '{loc}'"
     if first["type"] == "extra_forbidden":
         return f"unknown field '{loc}'"
-    if first["type"] == "literal_error" and loc == "format":
-        return f"unknown format {first.get('input')!r}: expected {INSTANCE_FORMAT!r}"
-    return f"{loc}: {msg}" if loc else msg
+    if first["type"] == "literal_error" and loc.rsplit(".", 1)[-1] == "format":
+        return f"unknown format {first.get('input')!r}: expected {expected_format!r}"
+    if not loc:
+        return msg
+    last = loc.rsplit(".", 1)[-1]
+    if msg.startswith(loc):
+        return msg
+    if msg.startswith(last):  # the validator already named the field: keep the full path
+        return loc[: len(loc) - len(last)] + msg
+    return f"{loc}: {msg}"
+
+
+def decode_json(text: str, source: str) -> Any:
+    """Decode JSON text, rejecting ``NaN``/``Infinity``; errors name ``source``."""
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as err:
+        raise InstanceError(f"{source} is not valid JSON: {err}") from None
+    except ValueError as err:
+        raise InstanceError(f"{source}: {err}") from None
+
+
+def read_text(path: str | Path) -> str:
+    """A file's text; an unreadable file raises :class:`InstanceError` naming it."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise InstanceError(f"cannot read {p}: it is not UTF-8 text") from None
+    except OSError as err:
+        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
 
 
 def parse_instance(data: Any) -> Instance:
-    """Validate a decoded JSON value as an instance; raise :class:`InstanceError` if bad."""
+    """Validate a decoded JSON value as an instance; raise :class:`InstanceError` if bad.
+
+    Unlike constructing :class:`Instance` in Python, a file must state its ``format``.
+    """
     if not isinstance(data, dict):
-        raise InstanceError("an instance must be a JSON object")
+        raise InstanceError(f"an instance must be a JSON object, got {type(data).__name__}")
+    if "format" not in data:
+        raise InstanceError(f"missing field 'format' (expected {INSTANCE_FORMAT!r})")
     try:
         return Instance.model_validate(data)
     except ValidationError as err:
-        raise InstanceError(_format_validation_error(err)) from None
+        raise InstanceError(format_validation_error(err)) from None
 
 
 def load_instance(path: str | Path) -> Instance:
     """Read and validate an instance file; raise :class:`InstanceError` naming the problem."""
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as err:
-        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
-    try:
-        data = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as err:
-        raise InstanceError(f"{p} is not valid JSON: {err}") from None
-    except ValueError as err:
-        raise InstanceError(f"{p}: {err}") from None
+    data = decode_json(read_text(path), str(path))
     try:
         return parse_instance(data)
     except InstanceError as err:
-        raise InstanceError(f"{p}: {err}") from None
+        raise InstanceError(f"{path}: {err}") from None
 
 
 def _reject_constant(name: str) -> float:
