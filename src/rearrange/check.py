@@ -1,0 +1,301 @@
+"""The exact plan checker: replay a plan against exact circles and the exact workspace.
+
+The checker is the final judge of every plan, independent of the region graph and the path
+finder (which approximate circles by polygons).  Replaying from the starts, each move must
+
+1. begin at its disc's current centre (within the instance tolerance);
+2. keep, along every segment, the disc inside the workspace: the segment lies in the
+   workspace polygon (not in a hole) and at distance >= ``r - tol`` from every boundary ring
+   (shapely's exact segment-to-polygon distance);
+3. keep, along every segment, distance >= ``2r - tol`` from every other disc's current
+   centre (closed-form point-to-segment distance; touching discs are allowed).
+
+A ``solved`` plan must finally leave every disc on its goal.  A plan with another status
+(``infeasible``, ``timeout``, ``error``) claims no solution: its moves, if any, are still
+replayed and must be collision-free, but the discs need not end on their goals; a non-solved
+plan without moves is trivially valid ("nothing to replay") and never ``solved``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from rearrange.instance import Instance
+from rearrange.plan import Plan, PlanMove
+
+
+@dataclass(frozen=True)
+class Violation:
+    """The first thing wrong with a plan.
+
+    ``move_index``/``object``/``segment`` locate it (``None`` where they do not apply, e.g.
+    ``segment`` for a wrong start point, ``move_index`` for a disc not on its goal at the
+    end); ``found`` is the distance measured and ``needed`` the distance required.
+    """
+
+    kind: str  # "object", "start", "workspace", "collision", "goal"
+    move_index: int | None
+    object: int | None
+    segment: int | None
+    found: float
+    needed: float
+    message: str
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """What the checker found.
+
+    ``valid``: every move replays without collision (and, if goals are required, every disc
+    ends on its goal).  ``solved``: valid and every disc ends on its goal.  ``transfers`` is
+    the number of moves, ``buffers_used`` the number of moves that do not end on the moving
+    object's goal.
+    """
+
+    valid: bool
+    solved: bool
+    transfers: int
+    buffers_used: int
+    violation: Violation | None = None
+    status: str = "solved"
+
+    def summary(self) -> str:
+        """One line: the verdict and the counts, or the first violation."""
+        if self.violation is not None:
+            return f"invalid plan: {self.violation.message}"
+        if self.transfers == 0 and not self.solved:
+            return f"valid (status {self.status}): no moves, nothing to replay"
+        counts = (
+            f"{self.transfers} transfer{'s' * (self.transfers != 1)}, "
+            f"{self.buffers_used} buffer move{'s' * (self.buffers_used != 1)}"
+        )
+        if self.solved:
+            return f"valid plan: {counts}, every disc ends on its goal"
+        return f"valid moves (status {self.status}, not a solution): {counts}"
+
+
+def point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances from every point ``(k, 2)`` to every segment ``a[s] -> b[s]``: ``(s, k)``."""
+    d = b - a  # (s, 2)
+    dd = np.einsum("ij,ij->i", d, d)  # (s,)
+    rel = points[None, :, :] - a[:, None, :]  # (s, k, 2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.einsum("skj,sj->sk", rel, d) / dd[:, None]
+    t = np.where(dd[:, None] > 0, np.clip(t, 0.0, 1.0), 0.0)
+    closest = a[:, None, :] + t[..., None] * d[:, None, :]
+    return np.linalg.norm(points[None, :, :] - closest, axis=2)
+
+
+def _fmt(p: np.ndarray) -> str:
+    return f"({p[0]:.6g}, {p[1]:.6g})"
+
+
+class _Replay:
+    """The instance geometry the checker needs, computed once per check."""
+
+    def __init__(self, instance: Instance) -> None:
+        self.instance = instance
+        self.r = instance.radius
+        self.tol = instance.tolerance
+        ws = instance.workspace_polygon
+        self.workspace = ws
+        self.rings = np.asarray([ws.exterior, *ws.interiors], dtype=object)
+        self.ring_names = ["the workspace boundary"] + [
+            f"hole {h}" for h in range(len(ws.interiors))
+        ]
+        shapely.prepare(ws)
+
+    def workspace_violation(self, k: int, obj: int, pts: np.ndarray) -> Violation | None:
+        """The first segment of ``pts`` along which the disc leaves the workspace."""
+        segs = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
+        dist = shapely.distance(self.rings[:, None], segs[None, :])  # (rings, segments)
+        r, tol = self.r, self.tol
+        for s in range(len(segs)):
+            ring = int(np.argmin(dist[:, s]))
+            d = float(dist[ring, s])
+            if d < r - tol:
+                return Violation(
+                    "workspace",
+                    k,
+                    obj,
+                    s,
+                    d,
+                    r,
+                    f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> "
+                    f"{_fmt(pts[s + 1])}: the disc's centre comes within "
+                    f"{d:.9g} of {self.ring_names[ring]}, at least {r:.9g} (the radius) "
+                    "is needed",
+                )
+            # clear of every ring: the whole segment is on one side; test one point
+            if not shapely.contains_xy(self.workspace, *pts[s]):
+                where = self._outside_where(pts[s])
+                return Violation(
+                    "workspace",
+                    k,
+                    obj,
+                    s,
+                    -d,
+                    r,
+                    f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> "
+                    f"{_fmt(pts[s + 1])} lies {where}",
+                )
+        return None
+
+    def _outside_where(self, p: np.ndarray) -> str:
+        for h, hole in enumerate(self.workspace.interiors):
+            if shapely.contains_xy(shapely.Polygon(hole), *p):
+                return f"inside hole {h} (an obstacle)"
+        return "outside the workspace"
+
+
+def _collision(
+    k: int, i: int, pts: np.ndarray, cur: np.ndarray, limit: float, needed: float
+) -> Violation | None:
+    """The first segment of object ``i``'s path closer than ``limit`` to another disc."""
+    others = np.delete(np.arange(len(cur)), i)
+    if len(others) == 0:
+        return None
+    dist = point_segment_distances(cur[others], pts[:-1], pts[1:])  # (segments, others)
+    bad = np.flatnonzero((dist < limit).any(axis=1))
+    if len(bad) == 0:
+        return None
+    s = int(bad[0])
+    j_local = int(np.argmin(dist[s]))
+    j = int(others[j_local])
+    d = float(dist[s, j_local])
+    return Violation(
+        "collision",
+        k,
+        i,
+        s,
+        d,
+        needed,
+        f"move {k} (object {i}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])} passes "
+        f"{d:.9g} from object {j} at {_fmt(cur[j])}; at least {needed:.9g} (2 x radius) "
+        "is needed",
+    )
+
+
+def check_moves(
+    instance: Instance,
+    moves: Sequence[PlanMove],
+    require_goals: bool = True,
+    status: str = "solved",
+) -> CheckReport:
+    """Replay ``moves`` from the instance's starts against the exact geometry.
+
+    Parameters
+    ----------
+    instance
+        The (validated) instance the moves belong to.
+    moves
+        The transfers, in order.
+    require_goals
+        Whether every disc must end on its goal (``True`` for a claimed solution).
+    status
+        The plan status, only used in the report's summary.
+
+    Returns
+    -------
+    CheckReport
+        ``valid`` with the counts, or the first :class:`Violation`.
+    """
+    n = instance.n
+    r, tol = instance.radius, instance.tolerance
+    goals = np.asarray(instance.goals, dtype=float)
+    cur = np.asarray(instance.starts, dtype=float).copy()
+    geo = _Replay(instance)
+    buffers_used = 0
+
+    def report(v: Violation | None, solved: bool = False) -> CheckReport:
+        return CheckReport(
+            valid=v is None,
+            solved=solved,
+            transfers=len(moves),
+            buffers_used=buffers_used,
+            violation=v,
+            status=status,
+        )
+
+    for k, move in enumerate(moves):
+        i = move.object
+        if not 0 <= i < n:
+            return report(
+                Violation(
+                    "object",
+                    k,
+                    i,
+                    None,
+                    float(i),
+                    float(n - 1),
+                    f"move {k} moves object {i}, but the instance has {n} objects (0..{n - 1})",
+                )
+            )
+        pts = move.points()
+        gap = float(np.hypot(*(pts[0] - cur[i])))
+        if gap > tol:
+            return report(
+                Violation(
+                    "start",
+                    k,
+                    i,
+                    None,
+                    gap,
+                    0.0,
+                    f"move {k} (object {i}) starts at {_fmt(pts[0])}, but the disc is at "
+                    f"{_fmt(cur[i])}: {gap:.9g} away (tolerance {tol:.3g})",
+                )
+            )
+        pts[0] = cur[i]  # replay from the disc's exact centre
+        v = geo.workspace_violation(k, i, pts)
+        c = _collision(k, i, pts, cur, 2 * r - tol, 2 * r)
+        if c is not None and (v is None or c.segment < v.segment):  # type: ignore[operator]
+            v = c
+        if v is not None:
+            return report(v)
+        cur[i] = pts[-1]
+        if float(np.hypot(*(cur[i] - goals[i]))) > tol:
+            buffers_used += 1
+
+    off = np.hypot(*(cur - goals).T)
+    on_goals = bool(np.all(off <= tol))
+    if require_goals and not on_goals:
+        i = int(np.flatnonzero(off > tol)[0])
+        d = float(off[i])
+        return report(
+            Violation(
+                "goal",
+                None,
+                i,
+                None,
+                d,
+                0.0,
+                f"after all {len(moves)} moves object {i} is at {_fmt(cur[i])}, "
+                f"{d:.9g} from its goal {_fmt(goals[i])} (tolerance {tol:.3g})",
+            )
+        )
+    return report(None, solved=on_goals)
+
+
+def check_plan(plan: Plan) -> CheckReport:
+    """Replay a plan: a ``solved`` plan must end with every disc on its goal.
+
+    Plans with another status are checked for collision-free moves only (see the module
+    docstring); their report is never ``solved``.
+    """
+    solved = plan.status == "solved"
+    rep = check_moves(plan.instance, plan.moves, require_goals=solved, status=plan.status)
+    if not solved and rep.solved:  # moves reaching the goals do not make a timeout a solution
+        return CheckReport(
+            valid=rep.valid,
+            solved=False,
+            transfers=rep.transfers,
+            buffers_used=rep.buffers_used,
+            violation=rep.violation,
+            status=plan.status,
+        )
+    return rep
