@@ -4,8 +4,34 @@ The package follows the pipeline of Wang, Gao, Nakhimovich, Yu and Bekris (ICRA 
 instances -> region graph -> monotone and non-monotone planners -> plans -> exact checker.
 """
 
+from rearrange.check import CheckReport, Violation, check_moves, check_plan
+from rearrange.generation import GenerationError, generate_instance, sample_buffers
 from rearrange.instance import Instance, InstanceError, load_instance, parse_instance
+from rearrange.plan import PLAN_FORMAT, Plan, PlanError, PlanMove, load_plan, parse_plan
 
 __version__ = "0.1.0"
 
-__all__ = ["Instance", "InstanceError", "__version__", "load_instance", "parse_instance"]
+#: Short alias of :func:`rearrange.generation.generate_instance`.
+generate = generate_instance
+
+__all__ = [
+    "PLAN_FORMAT",
+    "CheckReport",
+    "GenerationError",
+    "Instance",
+    "InstanceError",
+    "Plan",
+    "PlanError",
+    "PlanMove",
+    "Violation",
+    "__version__",
+    "check_moves",
+    "check_plan",
+    "generate",
+    "generate_instance",
+    "load_instance",
+    "load_plan",
+    "parse_instance",
+    "parse_plan",
+    "sample_buffers",
+]

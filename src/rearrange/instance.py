@@ -137,12 +137,18 @@ class Instance(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, ignored_types=(cached_property,))
 
     format: Literal["rearrangement-instance/1"] = INSTANCE_FORMAT
-    workspace: RectangleWorkspace | PolygonWorkspace
-    radius: float = Field(gt=0, allow_inf_nan=False)
-    starts: list[Point]
-    goals: list[Point]
-    buffers: list[Point] = Field(default_factory=list)
-    metadata: dict[str, Any] = Field(default_factory=dict)
+    workspace: RectangleWorkspace | PolygonWorkspace = Field(
+        description="The rectangle [0, width] x [0, height], or a polygon with holes"
+    )
+    radius: float = Field(gt=0, allow_inf_nan=False, description="Radius of every disc")
+    starts: list[Point] = Field(description="Start centre [x, y] of object i at index i")
+    goals: list[Point] = Field(description="Goal centre [x, y] of object i at index i")
+    buffers: list[Point] = Field(
+        default_factory=list, description="Optional candidate buffer (parking) centres"
+    )
+    metadata: dict[str, Any] = Field(
+        default_factory=dict, description="Free-form data, e.g. the generator's seed"
+    )
 
     @field_validator("workspace", mode="before")
     @classmethod

@@ -41,8 +41,11 @@ class PlanMove(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    object: int = Field(ge=0)
-    path: list[Point] = Field(min_length=2)
+    object: int = Field(ge=0, description="Index of the moving object")
+    path: list[Point] = Field(
+        min_length=2,
+        description="Polyline of the disc's centre: its current centre first, its new centre last",
+    )
 
     @field_validator("object", mode="before")
     @classmethod
@@ -90,11 +93,15 @@ class Plan(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     format: Literal["rearrangement-plan/1"] = PLAN_FORMAT
-    instance: Instance
-    planner: str
-    status: PlanStatus
-    moves: list[PlanMove] = Field(default_factory=list)
-    stats: dict[str, Any] = Field(default_factory=dict)
+    instance: Instance = Field(description="The whole instance the plan solves")
+    planner: str = Field(description="Name of the planner that made the plan")
+    status: PlanStatus = Field(description="How the planner's run ended")
+    moves: list[PlanMove] = Field(
+        default_factory=list, description="The transfers, in order, replayed from the starts"
+    )
+    stats: dict[str, Any] = Field(
+        default_factory=dict, description="Run statistics (time, nodes, transfers, ...)"
+    )
 
     @field_validator("status", mode="before")
     @classmethod

@@ -1,0 +1,237 @@
+"""Random instances following the paper's experiments, and candidate buffer sampling.
+
+Density is ``D = n * pi * r^2 / area``: the area the ``n`` discs of one arrangement cover,
+over the workspace's area, so the radius follows as ``r = sqrt(D * area / (pi * n))``.
+Starts are sampled uniformly in the free space (the workspace eroded by ``r``), each
+rejected while it overlaps an earlier start; goals likewise, independently of the starts.
+Candidate buffers are sampled to overlap the fewest start, goal and earlier buffer discs (as
+in the authors' code: 500 tries allowing 0 overlaps, then 500 allowing 1, and so on).
+
+Every sampling loop is bounded, so an unreachable density raises :class:`GenerationError`
+instead of hanging.  All randomness comes from one seeded ``numpy.random.Generator``: the
+same arguments give the same instance, byte for byte.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from rearrange.instance import Instance, InstanceError
+
+#: Bumped whenever the sampling changes, so a seed's output is tied to a version.
+GENERATOR_VERSION = 1
+
+#: Candidate draws per disc before giving up (random sequential addition jams near 0.547).
+TRIES_PER_DISC = 20_000
+
+#: Candidate draws per allowed-overlap level when sampling buffers (the authors' value).
+BUFFER_TRIES = 500
+
+_BATCH = 256
+
+
+class GenerationError(InstanceError):
+    """An instance (or buffer set) could not be generated with the requested parameters."""
+
+
+def radius_for_density(n_objects: int, density: float, area: float) -> float:
+    """The disc radius at which ``n_objects`` discs cover ``density`` of ``area``."""
+    return math.sqrt(density * area / (math.pi * n_objects))
+
+
+def _sample_arrangement(
+    n: int,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    radius: float,
+    rng: np.random.Generator,
+    what: str,
+    density: float,
+) -> np.ndarray:
+    """``n`` centres uniform in the box ``[lo, hi]``, pairwise at least ``2 * radius`` apart."""
+    placed = np.empty((n, 2))
+    min_d2 = (2.0 * radius) ** 2
+    for k in range(n):
+        tries = 0
+        while True:
+            if tries >= TRIES_PER_DISC:
+                raise GenerationError(
+                    f"could not place {what} disc {k + 1} of {n} after {TRIES_PER_DISC} random "
+                    f"tries: density {density:g} is too high for random placement "
+                    "(it jams near 0.5); use a lower density"
+                )
+            cand = rng.uniform(lo, hi, size=(_BATCH, 2))
+            tries += _BATCH
+            if k:
+                d2 = ((cand[:, None, :] - placed[None, :k, :]) ** 2).sum(axis=2)
+                ok = np.flatnonzero((d2 >= min_d2).all(axis=1))
+            else:
+                ok = np.arange(1)
+            if len(ok):
+                placed[k] = cand[ok[0]]
+                break
+    return placed
+
+
+def generate_instance(
+    n_objects: int,
+    density: float,
+    width: float = 1000.0,
+    height: float = 1000.0,
+    n_buffers: int = 0,
+    seed: int = 0,
+) -> Instance:
+    """A random rectangle instance with ``n_objects`` discs at ``density`` (paper's protocol).
+
+    Parameters
+    ----------
+    n_objects
+        Number of discs (>= 1).
+    density
+        ``n * pi * r^2 / (width * height)``, in ``(0, 1)``; the radius follows from it.
+    width, height
+        The workspace rectangle ``[0, width] x [0, height]``.
+    n_buffers
+        Number of candidate buffers to sample with :func:`sample_buffers` (stored in the
+        instance's ``buffers``).
+    seed
+        Seed of the ``numpy.random.Generator``; recorded in ``metadata`` with the density and
+        the generator version.
+
+    Raises
+    ------
+    GenerationError
+        For out-of-range parameters or when the discs do not fit after bounded tries.
+
+    Examples
+    --------
+    >>> inst = generate_instance(10, 0.2, seed=3)
+    >>> inst.n, round(inst.radius, 3)
+    (10, 79.788)
+    """
+    _check_params(n_objects, density, width, height, n_buffers, seed)
+    area = width * height
+    r = radius_for_density(n_objects, density, area)
+    if 2 * r > min(width, height):
+        raise GenerationError(
+            f"a disc of radius {r:.6g} (from density {density:g} and {n_objects} objects) "
+            f"does not fit in a {width:g} x {height:g} workspace"
+        )
+    rng = np.random.default_rng(seed)
+    lo, hi = np.array([r, r]), np.array([width - r, height - r])
+    starts = _sample_arrangement(n_objects, lo, hi, r, rng, "start", density)
+    goals = _sample_arrangement(n_objects, lo, hi, r, rng, "goal", density)
+    metadata: dict[str, object] = {
+        "generator": "rearrange.generation",
+        "generator_version": GENERATOR_VERSION,
+        "seed": seed,
+        "density": density,
+        "n_objects": n_objects,
+        "n_buffers": n_buffers,
+    }
+    fields = {
+        "workspace": {"width": float(width), "height": float(height)},
+        "radius": r,
+        "starts": starts.tolist(),
+        "goals": goals.tolist(),
+        "metadata": metadata,
+    }
+    inst = Instance.model_validate(fields)
+    if n_buffers:
+        buffers = sample_buffers(inst, n_buffers, rng)
+        inst = Instance.model_validate({**fields, "buffers": buffers.tolist()})
+    return inst
+
+
+def _check_params(
+    n_objects: int, density: float, width: float, height: float, n_buffers: int, seed: int
+) -> None:
+    def is_int(v: object) -> bool:
+        return isinstance(v, int | np.integer) and not isinstance(v, bool)
+
+    def is_num(v: object) -> bool:
+        return isinstance(v, int | float | np.number) and not isinstance(v, bool)
+
+    if not is_int(n_objects) or n_objects < 1:
+        raise GenerationError(f"the number of objects must be an integer >= 1, got {n_objects!r}")
+    if not is_num(density) or not 0 < density < 1:
+        raise GenerationError(f"the density must be a number in (0, 1), got {density!r}")
+    for name, v in (("width", width), ("height", height)):
+        if not is_num(v) or not math.isfinite(v) or v <= 0:
+            raise GenerationError(f"the {name} must be a finite number > 0, got {v!r}")
+    if not is_int(n_buffers) or n_buffers < 0:
+        raise GenerationError(f"the number of buffers must be an integer >= 0, got {n_buffers!r}")
+    if not is_int(seed) or seed < 0:
+        raise GenerationError(f"the seed must be an integer >= 0, got {seed!r}")
+
+
+def _uniform_in(
+    region: shapely.Geometry, count: int, rng: np.random.Generator, max_batches: int = 1000
+) -> np.ndarray:
+    """``count`` points uniform in ``region`` (rejection from its bounding box)."""
+    x0, y0, x1, y1 = region.bounds
+    shapely.prepare(region)
+    out: list[np.ndarray] = []
+    have = 0
+    batch = max(count, _BATCH)
+    for _ in range(max_batches):
+        cand = rng.uniform((x0, y0), (x1, y1), size=(batch, 2))
+        keep = cand[shapely.contains_xy(region, cand[:, 0], cand[:, 1])]
+        out.append(keep)
+        have += len(keep)
+        if have >= count:
+            return np.concatenate(out)[:count]
+    raise GenerationError("the free space is too thin to sample points in it")
+
+
+def sample_buffers(
+    instance: Instance,
+    count: int,
+    rng: np.random.Generator,
+    extra_avoid: np.ndarray | None = None,
+) -> np.ndarray:
+    """``count`` candidate buffer centres overlapping the fewest start, goal and buffer discs.
+
+    For each buffer, :data:`BUFFER_TRIES` uniform points of the free space are drawn while
+    allowing 0 overlaps, then 1, and so on (an overlap: a centre closer than ``2r`` to a start,
+    goal, instance buffer, earlier sampled buffer or a row of ``extra_avoid``); the first
+    point within the allowance is taken.  This always ends: at ``len(avoid)`` overlaps any
+    point qualifies.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(count, 2)``.
+
+    Raises
+    ------
+    GenerationError
+        When the free space is empty (the discs do not fit) or ``count`` is negative.
+    """
+    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 0:
+        raise GenerationError(f"the number of buffers must be an integer >= 0, got {count!r}")
+    free = instance.free_space
+    if free.is_empty or free.area <= 0:
+        raise GenerationError("the free space is empty: no buffer can be placed")
+    avoid = [instance.poses()]
+    if extra_avoid is not None:
+        avoid.append(np.asarray(extra_avoid, dtype=float).reshape(-1, 2))
+    pts = np.concatenate(avoid)
+    min_d2 = (2.0 * instance.radius) ** 2
+    out = np.empty((count, 2))
+    for b in range(count):
+        allowed = 0
+        while True:
+            cand = _uniform_in(free, BUFFER_TRIES, rng)
+            d2 = ((cand[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)
+            overlaps = (d2 < min_d2).sum(axis=1)
+            ok = np.flatnonzero(overlaps <= allowed)
+            if len(ok):
+                out[b] = cand[ok[0]]
+                break
+            allowed += 1
+        pts = np.vstack([pts, out[b]])
+    return out
