@@ -1,0 +1,632 @@
+"""The DFS_DP search core: depth-first search over arrangements with memoised states.
+
+This is the engine of the paper's ``DFS_DP`` (section "High Performance Monotone Solver") in
+a form general enough for the non-monotone planners: it starts from *any* feasible arrangement
+and lets some discs follow a *route* (a sequence of poses visited in order, e.g.
+``start -> buffer -> goal``) while every other disc moves once, straight to its goal.
+
+API
+---
+``MonotoneSearch(graph, goals, *, pruning=True)``
+    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (only ``n_poses``,
+    ``labels``, ``pose_face`` and ``query`` are used); ``goals[o]`` is object ``o``'s goal pose.
+    The object keeps caches keyed by ``(src pose, dst pose)`` that stay valid for every later
+    search on the same graph, so create it once and call :meth:`MonotoneSearch.search` many
+    times (the informed search does).
+``search(current=None, routes=None, *, deadline=None, max_nodes=None, pruning=None)``
+    ``current[o]``: the pose object ``o`` holds now (default: the starts ``0..n-1``);
+    ``routes[o]``: poses ``o`` must visit, in order, after ``current[o]`` and before its goal
+    (``{o: (b,)}`` sends ``o`` to buffer ``b`` first).  Returns a :class:`SearchResult`:
+    ``status`` is ``"solved"`` (``moves`` bring every object to its goal), ``"exhausted"``
+    (no such plan exists over the region graph: a proof, ``reason`` says which rule found it),
+    ``"timeout"`` (``deadline`` passed) or ``"budget"`` (``max_nodes`` expansions done).
+    ``nodes`` counts expanded states; ``reached()`` yields every accessible arrangement the
+    search reached, each with the moves that reach it from ``current`` (partial solutions for
+    the informed search); ``stats`` holds query and cache counters.
+
+States and moves
+----------------
+Each object ``o`` has the route ``R_o = (current[o], *routes[o], goals[o])`` (repeated poses
+collapsed) and so ``K_o = len(R_o) - 1`` *events* (moves).  Object ``o``'s last event has id
+``o``; intermediate events get ids ``n, n + 1, ...``.  A state is the bit mask of events done
+(for the plain monotone problem: the set of objects at their goals, as in the paper).  The
+occupied mask (bit ``p`` set when pose ``p`` holds a disc) is kept incrementally along the DFS.
+Event ``e`` of object ``o`` from pose ``a`` to pose ``b`` is possible in a state when ``o``'s
+earlier events are done and ``graph.query(a, b, occupied & ~bit(a))`` succeeds.  A state that
+was reached once is never expanded again: what can follow an arrangement does not depend on
+how it was reached (the paper's dynamic-programming argument), so DFS_DP is complete.
+
+Caches (valid across searches; they never change an answer)
+-----------------------------------------------------------
+* Path dictionary (the paper's ``D_pi``): per ``(a, b)`` the last few successful walks with their
+  ``touched`` masks; a walk is reused while ``touched & occupied == 0`` (nothing now stands on it).
+* Blocking sets (``pruning`` only): per ``(a, b)`` a few ``blockers`` masks of failed queries.
+  More discs never open a path, so a failure with ``occupied ⊇ blockers`` is a failure again:
+  ``blockers & occupied == blockers`` answers the query without searching the graph.
+
+Pruning rules (``pruning=True``), each keeping the search complete over the region graph
+----------------------------------------------------------------------------------------
+Discs hold a pose during an *interval* between two of their events (the first interval starts
+before any move, the last never ends).  Two discs whose poses overlap (each pose's centre face
+is covered by the other's 2r-disc, so the graph refuses to enter one while the other is held)
+can never hold them at the same time, so their intervals are disjoint in every plan.
+1. *Forced precedence.*  If one of the two overlapping intervals is a first one or the other a
+   last one, only one order is possible: e.g. goal of ``i`` overlapping start of ``j`` forces
+   ``j`` to move before ``i``.  Precedences are kept transitively closed (bit masks); a cycle
+   proves that no plan exists.  Only events whose predecessors are done are tried: every other
+   move would fail its query anyway, so nothing is lost.
+2. *Pairwise path tests to a fixed point.*  When event ``e`` happens, every disc ``j`` whose
+   interval at that time is fixed by the precedences certainly stands on that interval's pose:
+   call these poses ``C_e``.  If ``e``'s query fails with ``C_e`` plus the pose of ``j``'s
+   earliest (latest) still-possible interval, ``e`` cannot happen during it, which forces an
+   order between ``e`` and the event ending (starting) that interval.  A failure with a subset
+   of the real obstacles is a failure with all of them, so the forced order holds in every
+   plan; if ``e`` fails with ``C_e`` alone no plan exists.  Only poses on the walk found for
+   ``C_e`` are tested (a pose off that walk cannot make it fail).  The tests repeat until no
+   precedence is added.  Interior intervals (two routed discs at buffers) give disjunctions
+   and are left to the search.
+3. *Dead states.*  In a reached state, every event still to come must succeed with at least
+   ``C_e``, the final poses of the discs that are done, and the poses of discs whose next
+   event is forced after ``e``.  If one fails, nothing that happens later can make it succeed
+   (those poses stay occupied), so the state is dead and not expanded.
+4. *Move order.*  Events whose goal pose lies on few other discs' paths (and whose source lies
+   on many) are tried first.  Order changes only which plan is found first, never whether one
+   is found.
+Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
+``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
+dictionary only.  Note that with pruning the reached set omits arrangements that violate a
+forced precedence (they cannot lead to the goal) and dead states are not expanded; ask for
+``pruning=False`` to enumerate every accessible arrangement.
+
+Examples
+--------
+>>> from rearrange.planners.dp import MonotoneSearch            # doctest: +SKIP
+>>> search = MonotoneSearch(problem.graph(), goals=range(n, 2 * n))  # doctest: +SKIP
+>>> res = search.search()                                       # plain monotone problem
+>>> res = search.search(current=arr, routes={3: (2 * n,)})      # disc 3 via buffer 2n
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from rearrange.deadline import Deadline
+from rearrange.planners.base import Move
+
+__all__ = ["MonotoneSearch", "SearchResult"]
+
+_MAX_CACHED = 4  # walks / blocking sets kept per (src, dst)
+
+
+class _Graph(Protocol):  # the part of RegionGraph the search uses
+    n_poses: int
+    labels: Sequence[int]
+    pose_face: Sequence[int]
+
+    def query(self, src_pose: int, dst_pose: int, occupied: int) -> Any: ...
+
+
+class _Infeasible(Exception):
+    """Raised inside the root analysis when a rule proves that no plan exists."""
+
+
+def _bits(mask: int) -> Iterator[int]:
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+@dataclass
+class SearchResult:
+    """The outcome of :meth:`MonotoneSearch.search`.
+
+    ``status``: ``"solved"``, ``"exhausted"`` (proof that no plan exists over the region graph),
+    ``"timeout"`` or ``"budget"``.  ``moves``: the plan when solved.  ``nodes``: states expanded.
+    """
+
+    status: str
+    moves: list[Move] | None
+    nodes: int
+    reason: str = ""
+    stats: dict[str, Any] = field(default_factory=dict)
+    current: tuple[int, ...] = ()
+    _routes: tuple[tuple[int, ...], ...] = ()
+    _event_obj: tuple[int, ...] = ()
+    _event_rank: tuple[int, ...] = ()
+    _parents: dict[int, tuple[int, Move] | None] = field(default_factory=dict, repr=False)
+    _root: int = 0
+
+    @property
+    def solved(self) -> bool:
+        return self.status == "solved"
+
+    @property
+    def exhausted(self) -> bool:
+        return self.status == "exhausted"
+
+    def __len__(self) -> int:  # number of reached arrangements
+        return len(self._parents)
+
+    def arrangement(self, state: int) -> tuple[int, ...]:
+        """The pose of every object in the encoded ``state``."""
+        phase = [0] * len(self._routes)
+        for e in _bits(state & ~self._root):
+            phase[self._event_obj[e]] = max(phase[self._event_obj[e]], self._event_rank[e])
+        return tuple(route[k] for route, k in zip(self._routes, phase, strict=True))
+
+    def moves_to(self, state: int) -> list[Move]:
+        """The moves from the root arrangement to the reached ``state``."""
+        out: list[Move] = []
+        link = self._parents[state]
+        while link is not None:
+            state, move = link
+            out.append(move)
+            link = self._parents[state]
+        out.reverse()
+        return out
+
+    def states(self) -> list[int]:
+        """Encoded states reached, in the order the search reached them."""
+        return list(self._parents)
+
+    def reached(self) -> Iterator[tuple[tuple[int, ...], list[Move]]]:
+        """Every accessible arrangement reached, with the moves reaching it from the root."""
+        for state in self._parents:
+            yield self.arrangement(state), self.moves_to(state)
+
+
+class MonotoneSearch:
+    """DFS_DP over arrangements with routed discs; see the module docstring for the rules.
+
+    Parameters
+    ----------
+    graph
+        The region graph over every pose the searches use.
+    goals
+        ``goals[o]`` is object ``o``'s goal pose.
+    pruning
+        Default for :meth:`search`: apply the pruning rules and the blocking-set cache
+        (``True``) or run the paper's plain algorithm (``False``).
+    """
+
+    def __init__(self, graph: _Graph, goals: Sequence[int], *, pruning: bool = True) -> None:
+        self.graph = graph
+        self.goals = tuple(int(g) for g in goals)
+        self.n = len(self.goals)
+        self.pruning = pruning
+        n_poses = int(graph.n_poses)
+        self._np = n_poses
+        cover = []
+        for p in range(n_poses):
+            f = int(graph.pose_face[p])
+            cover.append(int(graph.labels[f]) if f >= 0 else 1 << p)
+        # cover[p]: poses whose disc covers p's centre; overlap[p]: symmetric part
+        self._overlap = [
+            sum(1 << q for q in _bits(cover[p]) if (cover[q] >> p) & 1) | (1 << p)
+            for p in range(n_poses)
+        ]
+        self._ok: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
+        self._fail: dict[int, list[int]] = {}
+        self.queries = 0
+        self.path_hits = 0
+        self.block_hits = 0
+        self.query_seconds = 0.0
+
+    # ------------------------------------------------------------------ queries + caches
+    def clear(
+        self, a: int, b: int, occupied: int, use_blockers: bool = True
+    ) -> tuple[int, tuple[int, ...] | None] | None:
+        """``(touched, walk)`` of a walk for a disc from ``a`` to ``b`` avoiding ``occupied``.
+
+        ``None`` when the region graph has none.  ``occupied`` must not contain ``a``.
+        Answers from the path dictionary and (``use_blockers``) the blocking-set cache when
+        they decide the query; otherwise asks the graph and caches its answer.
+        """
+        key = a * self._np + b
+        oks = self._ok.get(key)
+        if oks is not None:
+            for hit in oks:
+                if not hit[0] & occupied:
+                    self.path_hits += 1
+                    return hit
+        if use_blockers:
+            fails = self._fail.get(key)
+            if fails is not None:
+                for blockers in fails:
+                    if blockers & occupied == blockers:
+                        self.block_hits += 1
+                        return None
+        t0 = time.perf_counter()
+        q = self.graph.query(a, b, occupied)
+        self.query_seconds += time.perf_counter() - t0
+        self.queries += 1
+        if q.ok:
+            hit = (int(q.touched), None if q.walk is None else tuple(q.walk))
+            if oks is None:
+                self._ok[key] = [hit]
+            else:
+                oks.insert(0, hit)
+                del oks[_MAX_CACHED:]
+            return hit
+        if use_blockers:
+            fails = self._fail.setdefault(key, [])
+            fails.insert(0, int(q.blockers) & occupied)
+            del fails[_MAX_CACHED:]
+        return None
+
+    # ------------------------------------------------------------------ the search
+    def search(
+        self,
+        current: Sequence[int] | None = None,
+        routes: Mapping[int, Sequence[int]] | None = None,
+        *,
+        deadline: Deadline | None = None,
+        max_nodes: int | None = None,
+        pruning: bool | None = None,
+    ) -> SearchResult:
+        """Search for moves bringing every object from ``current`` along its route to its goal.
+
+        See the module docstring for the parameters and the result.
+        """
+        n = self.n
+        prune = self.pruning if pruning is None else pruning
+        deadline = deadline or Deadline.never()
+        cur = tuple(range(n)) if current is None else tuple(int(p) for p in current)
+        if len(cur) != n:
+            raise ValueError(f"current arrangement has {len(cur)} poses, expected {n}")
+        if len(set(cur)) != n:
+            raise ValueError("two objects share a pose in the current arrangement")
+        routes = routes or {}
+        for o in routes:
+            if not 0 <= o < n:
+                raise ValueError(f"route given for unknown object {o}")
+
+        # ---- events: object o's last event is id o, its earlier ones get ids n, n+1, ...
+        route_of: list[tuple[int, ...]] = []
+        event_ids: list[list[int]] = []  # event_ids[o][k-1] = id of o's k-th event
+        ev_obj: list[int] = [0] * n
+        ev_rank: list[int] = [0] * n
+        extra = n
+        for o in range(n):
+            r = [cur[o]]
+            for p in (*routes.get(o, ()), self.goals[o]):
+                if int(p) != r[-1]:
+                    r.append(int(p))
+            route_of.append(tuple(r))
+            ids = []
+            for k in range(1, len(r)):
+                if k == len(r) - 1:
+                    ids.append(o)
+                    ev_obj[o], ev_rank[o] = o, k
+                else:
+                    ids.append(extra)
+                    ev_obj.append(o)
+                    ev_rank.append(k)
+                    extra += 1
+            event_ids.append(ids)
+        n_events = extra
+        src = [0] * n_events
+        dst = [0] * n_events
+        for o in range(n):
+            for k, e in enumerate(event_ids[o], start=1):
+                src[e], dst[e] = route_of[o][k - 1], route_of[o][k]
+        root = 0
+        for o in range(n):
+            if not event_ids[o]:
+                root |= 1 << o
+        full = (1 << n_events) - 1
+        pred = [0] * n_events
+        for o in range(n):
+            ids = event_ids[o]
+            for k in range(1, len(ids)):
+                pred[ids[k]] |= pred[ids[k - 1]] | (1 << ids[k - 1])
+
+        result = SearchResult(
+            status="exhausted",
+            moves=None,
+            nodes=0,
+            current=cur,
+            _routes=tuple(route_of),
+            _event_obj=tuple(ev_obj),
+            _event_rank=tuple(ev_rank),
+            _root=root,
+        )
+        q0, h0, b0, t0 = self.queries, self.path_hits, self.block_hits, time.perf_counter()
+        parents: dict[int, tuple[int, Move] | None] = {root: None}
+        result._parents = parents
+
+        def finish(status: str, reason: str = "") -> SearchResult:
+            result.status = status
+            result.reason = reason
+            result.stats = {
+                "queries": self.queries - q0,
+                "path_cache_hits": self.path_hits - h0,
+                "blocker_cache_hits": self.block_hits - b0,
+                "reached": len(parents),
+                "events": n_events - root.bit_count(),
+                "seconds": time.perf_counter() - t0,
+            }
+            return result
+
+        occ0 = 0
+        for p in cur:
+            occ0 |= 1 << p
+        if root == full:
+            result.moves = []
+            return finish("solved")
+
+        # ---- root analysis (pruning): precedence closure, pairwise fixed point, C_e
+        certain = [0] * n_events
+        order = [e for e in range(n_events) if not (root >> e) & 1]
+        if prune:
+            try:
+                analysis = _RootAnalysis(self, route_of, event_ids, src, dst, pred, deadline, root)
+                analysis.run()
+            except _Infeasible as err:
+                return finish("exhausted", str(err))
+            except _Timeout:
+                return finish("timeout")
+            pred = analysis.pred
+            certain = analysis.certain
+            order = analysis.move_order(order)
+
+        # ---- the DFS
+        final_mask = (1 << n) - 1  # ids < n are last events
+        last_dst = [0] * n_events
+        for e in range(n_events):
+            last_dst[e] = dst[e] if e < n else -1
+        # routed objects (K_o >= 2) for the dynamic part of the dead test
+        routed = [o for o in range(n) if len(event_ids[o]) >= 2]
+        clear = self.clear
+        at = deadline.at
+        nodes = 0
+        max_nodes = max_nodes if max_nodes is not None else -1
+
+        def held_final(state: int) -> int:
+            mask = 0
+            for e in _bits(state & final_mask):
+                mask |= 1 << route_of[e][-1]
+            return mask
+
+        def dynamic_certain(state: int, e: int) -> int:
+            """Poses of routed discs at a buffer whose next event is forced after ``e``."""
+            mask = 0
+            for j in routed:
+                if j == ev_obj[e]:
+                    continue
+                ids = event_ids[j]
+                done = sum(1 for x in ids if (state >> x) & 1)
+                if 0 < done < len(ids) and (pred[ids[done]] >> e) & 1:
+                    mask |= 1 << route_of[j][done]
+            return mask
+
+        def dead(state: int, finals: int) -> bool:
+            for e in _bits(full & ~state):
+                if time.perf_counter() >= at:
+                    return False  # the main loop reports the timeout
+                lb = certain[e] | finals
+                if routed:
+                    lb |= dynamic_certain(state, e)
+                if clear(src[e], dst[e], lb & ~(1 << src[e])) is None:
+                    return True
+            return False
+
+        if prune and dead(root, held_final(root)):
+            return finish("exhausted", "dead at the root: some move fails whatever happens")
+
+        # stack frames: [state, occupied, finals, candidates, index]
+        def candidates(state: int) -> list[int]:
+            return [e for e in order if not (state >> e) & 1 and not pred[e] & ~state]
+
+        stack: list[list[Any]] = [[root, occ0, held_final(root), candidates(root), 0]]
+        nodes = 1
+        while stack:
+            if time.perf_counter() >= at:
+                result.nodes = nodes
+                return finish("timeout")
+            frame = stack[-1]
+            state, occ, finals, cands, i = frame
+            if i >= len(cands):
+                stack.pop()
+                continue
+            frame[4] = i + 1
+            e = cands[i]
+            child = state | (1 << e)
+            if child in parents:
+                continue
+            a, b = src[e], dst[e]
+            occ_wo = occ & ~(1 << a)
+            hit = clear(a, b, occ_wo, prune)
+            if hit is None:
+                continue
+            parents[child] = (state, Move(ev_obj[e], a, b, hit[1]))
+            if child == full:
+                result.moves = result.moves_to(full)
+                result.nodes = nodes
+                return finish("solved")
+            child_finals = finals | (1 << b) if last_dst[e] >= 0 else finals
+            if prune and dead(child, child_finals):
+                continue
+            nodes += 1
+            if nodes == max_nodes:
+                result.nodes = nodes
+                return finish("budget")
+            stack.append([child, occ_wo | (1 << b), child_finals, candidates(child), 0])
+        result.nodes = nodes
+        return finish("exhausted", "search space exhausted")
+
+
+class _Timeout(Exception):
+    pass
+
+
+class _RootAnalysis:
+    """Forced precedences (transitively closed), the pairwise fixed point and ``C_e``."""
+
+    def __init__(
+        self,
+        search: MonotoneSearch,
+        route_of: list[tuple[int, ...]],
+        event_ids: list[list[int]],
+        src: list[int],
+        dst: list[int],
+        pred: list[int],
+        deadline: Deadline,
+        root: int,
+    ) -> None:
+        self.s = search
+        self.route_of = route_of
+        self.event_ids = event_ids
+        self.src = src
+        self.dst = dst
+        self.pred = list(pred)
+        self.n_events = len(src)
+        self.succ = [0] * self.n_events
+        for e in range(self.n_events):
+            for x in _bits(self.pred[e]):
+                self.succ[x] |= 1 << e
+        self.deadline = deadline
+        self.root = root
+        self.obj_mask = [sum(1 << e for e in ids) for ids in event_ids]
+        self.ev_obj = [0] * self.n_events
+        for o, ids in enumerate(event_ids):
+            for e in ids:
+                self.ev_obj[e] = o
+        self.certain = [0] * self.n_events
+        self.touched = [0] * self.n_events
+        self.added = 0
+
+    def add(self, x: int, y: int) -> None:
+        """Record that event ``x`` must happen before event ``y`` (closed transitively)."""
+        pred, succ = self.pred, self.succ
+        if (pred[y] >> x) & 1:
+            return
+        if x == y or (pred[x] >> y) & 1:
+            raise _Infeasible(f"precedence cycle through moves {x} and {y}")
+        before = pred[x] | (1 << x)
+        after = succ[y] | (1 << y)
+        for z in _bits(after):
+            pred[z] |= before
+        for z in _bits(before):
+            succ[z] |= after
+        self.added += 1
+
+    def _precede_interval(self, o: int, k: int, j: int, m: int) -> None:
+        """Interval ``k`` of object ``o`` must end before interval ``m`` of ``j`` begins."""
+        ids_o, ids_j = self.event_ids[o], self.event_ids[j]
+        if k >= len(ids_o) or m == 0:
+            raise _Infeasible(
+                f"objects {o} and {j} would have to hold overlapping poses "
+                f"{self.route_of[o][k]} and {self.route_of[j][m]} at once"
+            )
+        self.add(ids_o[k], ids_j[m - 1])
+
+    def overlaps(self) -> None:
+        """Rule 1: forced orders of overlapping intervals."""
+        overlap = self.s._overlap
+        holders: dict[int, list[tuple[int, int]]] = {}
+        for o, r in enumerate(self.route_of):
+            for k, p in enumerate(r):
+                holders.setdefault(p, []).append((o, k))
+        for o, r in enumerate(self.route_of):
+            last_o = len(r) - 1
+            for k, p in enumerate(r):
+                for q in _bits(overlap[p]):
+                    for j, m in holders.get(q, ()):
+                        if j <= o:
+                            continue
+                        last_j = len(self.route_of[j]) - 1
+                        a_first = k == 0 or m == last_j  # o's interval goes first
+                        b_first = m == 0 or k == last_o  # j's interval goes first
+                        if a_first and b_first:
+                            raise _Infeasible(
+                                f"objects {o} and {j} would have to hold overlapping poses "
+                                f"{p} and {q} at once"
+                            )
+                        if a_first:
+                            self._precede_interval(o, k, j, m)
+                        elif b_first:
+                            self._precede_interval(j, m, o, k)
+
+    def _range(self, e: int, j: int) -> tuple[int, int]:
+        """Interval indices of ``j`` still possible when event ``e`` happens."""
+        mask = self.obj_mask[j]
+        lo = (self.pred[e] & mask).bit_count()
+        hi = len(self.event_ids[j]) - (self.succ[e] & mask).bit_count()
+        return lo, hi
+
+    def _certain(self, e: int) -> int:
+        o = self.ev_obj[e]
+        mask = 0
+        for j, r in enumerate(self.route_of):
+            if j == o:
+                continue
+            lo, hi = self._range(e, j)
+            if lo == hi:
+                mask |= 1 << r[lo]
+        return mask
+
+    def pairwise(self) -> None:
+        """Rule 2: pairwise path tests forcing orders, repeated to a fixed point."""
+        s = self.s
+        events = [e for e in range(self.n_events) if not (self.root >> e) & 1]
+        changed = True
+        while changed:
+            changed = False
+            for e in events:
+                if time.perf_counter() >= self.deadline.at:
+                    raise _Timeout
+                o, a, b = self.ev_obj[e], self.src[e], self.dst[e]
+                base = self._certain(e) & ~(1 << a)
+                self.certain[e] = base
+                hit = s.clear(a, b, base)
+                if hit is None:
+                    raise _Infeasible(
+                        f"object {o} cannot move from pose {a} to pose {b} even with only "
+                        "the discs certain at that time in place"
+                    )
+                touched = hit[0]
+                self.touched[e] = touched
+                for j, r in enumerate(self.route_of):
+                    if j == o:
+                        continue
+                    lo, hi = self._range(e, j)
+                    if lo == hi:
+                        continue
+                    p = r[lo]
+                    if (touched >> p) & 1 and (p == a or s.clear(a, b, base | (1 << p)) is None):
+                        self.add(self.event_ids[j][lo], e)  # j leaves r[lo] before e
+                        changed = True
+                        lo += 1
+                    if lo < hi:
+                        p = r[hi]
+                        if (touched >> p) & 1 and (
+                            p == a or s.clear(a, b, base | (1 << p)) is None
+                        ):
+                            self.add(e, self.event_ids[j][hi - 1])  # e before j enters r[hi]
+                            changed = True
+        for e in events:
+            self.certain[e] = self._certain(e) & ~(1 << self.src[e])
+
+    def run(self) -> None:
+        self.overlaps()
+        self.pairwise()
+
+    def move_order(self, events: list[int]) -> list[int]:
+        """Rule 4: fewest other paths blocked by the destination, most freed by the source."""
+        score = {}
+        for e in events:
+            a, b = self.src[e], self.dst[e]
+            blocks = frees = 0
+            for f in events:
+                if self.ev_obj[f] == self.ev_obj[e]:
+                    continue
+                t = self.touched[f]
+                blocks += (t >> b) & 1
+                frees += (t >> a) & 1
+            score[e] = (blocks - frees, self.pred[e].bit_count(), e)
+        return sorted(events, key=score.__getitem__)
