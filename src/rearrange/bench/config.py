@@ -1,0 +1,417 @@
+"""The benchmark configuration: a TOML file naming the experiment, planners and instances.
+
+A sweep is the cross product *instances x planners x seeds*.  The file is validated with
+pydantic; every error becomes one line that names the field (``planners[1].params: ...``),
+like the instance files.  See ``docs/README-bench.md`` for a complete example.
+
+Examples
+--------
+>>> cfg = parse_config('''
+... name = "demo"
+... time_limit = 5
+... [[planners]]
+... name = "dfs_dp"
+... [[instances]]
+... objects = [5]
+... density = [0.1]
+... count = 2
+... ''', check_planners=False)
+>>> [t.instance_id for t in cfg.tasks()][:2]
+['n5-d0.1-s0', 'n5-d0.1-s1']
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import importlib
+import json
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from rearrange.instance import InstanceError, format_validation_error, load_instance
+
+if TYPE_CHECKING:
+    from rearrange.bench.runner import Task
+
+#: Statuses a run can end with (planner statuses plus the harness's own).
+STATUSES = (
+    "solved",
+    "infeasible",
+    "timeout",
+    "error",
+    "invalid",  # the planner said solved but the exact checker rejected the plan
+    "killed",  # still running a grace period after its deadline: hard-killed
+    "crashed",  # the process died (segfault, os._exit, uncaught signal)
+    "out_of_memory",
+    "generation_failed",
+)
+
+PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
+
+DEFAULT_SOLVER = "rearrange.planners.run:solve"
+
+
+class ConfigError(ValueError):
+    """A benchmark configuration is invalid; the message is one line naming the field."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class PlannerSpec(_Strict):
+    """One planner configuration: a registry name, its parameters and a label."""
+
+    name: str = Field(min_length=1)
+    label: str | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+    n_buffers: int | None = Field(default=None, ge=0)
+
+    @property
+    def key(self) -> str:
+        """The label rows carry: ``label`` or the name (plus parameters when given)."""
+        if self.label:
+            return self.label
+        if not self.params:
+            return self.name
+        inner = ",".join(f"{k}={_fmt(v)}" for k, v in sorted(self.params.items()))
+        return f"{self.name}[{inner}]"
+
+
+class GeneratedInstances(_Strict):
+    """Seeded random instances: ``count`` per cell of ``objects`` x ``density``."""
+
+    objects: list[int] = Field(min_length=1)
+    density: list[float] = Field(min_length=1)
+    count: int = Field(default=1, ge=1)
+    seed: int = Field(default=0, ge=0)
+    width: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
+    height: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
+    buffers: int = Field(default=0, ge=0)
+
+    @field_validator("objects")
+    @classmethod
+    def _positive_objects(cls, v: list[int]) -> list[int]:
+        for i, n in enumerate(v):
+            if n < 1:
+                raise ValueError(f"objects[{i}] must be at least 1, got {n}")
+        return v
+
+    @field_validator("density")
+    @classmethod
+    def _density_range(cls, v: list[float]) -> list[float]:
+        for i, d in enumerate(v):
+            if not 0 < d < 1:
+                raise ValueError(f"density[{i}] must be between 0 and 1 (exclusive), got {d}")
+        return v
+
+
+class FileInstances(_Strict):
+    """Instance files: glob patterns relative to the config file's folder."""
+
+    files: list[str] = Field(min_length=1)
+
+
+class ReportOptions(_Strict):
+    """How ``rearrange report`` reads the results of this experiment."""
+
+    success: list[str] = Field(default_factory=lambda: ["solved"])
+    split_by: str | None = None  # planner label whose buffers_used splits instances into sets
+    density_figure: bool = False  # stacked monotone / non-monotone / failed shares per density
+
+    @field_validator("success")
+    @classmethod
+    def _known_statuses(cls, v: list[str]) -> list[str]:
+        for i, s in enumerate(v):
+            if s not in STATUSES:
+                raise ValueError(f"success[{i}]: unknown status {s!r} (statuses: {STATUSES})")
+        return v
+
+
+class BenchConfig(_Strict):
+    """A whole sweep."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    time_limit: float = Field(gt=0, allow_inf_nan=False)
+    grace: float | None = Field(default=None, ge=0, allow_inf_nan=False)
+    memory_limit: float | None = Field(default=None, gt=0, allow_inf_nan=False)
+    repetitions: int = Field(default=1, ge=1)
+    seed: int = Field(default=0, ge=0)
+    seeds: list[int] | None = None
+    imports: list[str] = Field(default_factory=list)
+    solver: str = DEFAULT_SOLVER
+    planners: list[PlannerSpec] = Field(min_length=1)
+    instances: list[GeneratedInstances | FileInstances] = Field(min_length=1)
+    report: ReportOptions = Field(default_factory=ReportOptions)
+    base_dir: str = Field(default=".", exclude=True)
+
+    @field_validator("instances", mode="before")
+    @classmethod
+    def _pick_instances(cls, v: Any) -> Any:
+        if not isinstance(v, list):
+            return v
+        out = []
+        for i, item in enumerate(v):
+            if isinstance(item, dict):
+                if "files" in item and "objects" in item:
+                    raise ValueError(
+                        f"instances[{i}] has both 'files' and 'objects'; use two [[instances]]"
+                    )
+                if "files" in item:
+                    out.append(_validate_at(FileInstances, item, f"instances[{i}]"))
+                elif "objects" in item or "density" in item:
+                    out.append(_validate_at(GeneratedInstances, item, f"instances[{i}]"))
+                else:
+                    raise ValueError(
+                        f"instances[{i}] needs either 'files' or 'objects' and 'density'"
+                    )
+            else:
+                out.append(item)
+        return out
+
+    @model_validator(mode="after")
+    def _unique_labels(self) -> BenchConfig:
+        seen: dict[str, int] = {}
+        for i, p in enumerate(self.planners):
+            if p.key in seen:
+                raise ValueError(
+                    f"planners[{i}] has the same label {p.key!r} as planners[{seen[p.key]}]; "
+                    "give one of them a distinct 'label'"
+                )
+            seen[p.key] = i
+        if self.seeds is not None and len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds must not repeat")
+        if self.report.split_by is not None and self.report.split_by not in seen:
+            raise ValueError(
+                f"report.split_by names {self.report.split_by!r}, which is no planner label "
+                f"(labels: {', '.join(seen)})"
+            )
+        if ":" not in self.solver:
+            raise ValueError(f"solver must be 'module:function', got {self.solver!r}")
+        return self
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def grace_seconds(self) -> float:
+        """Seconds after the deadline before a hard kill (default: max(2 s, 10 % of the limit))."""
+        if self.grace is not None:
+            return self.grace
+        return max(2.0, 0.1 * self.time_limit)
+
+    @property
+    def run_seeds(self) -> list[int]:
+        """The seed of each repetition."""
+        if self.seeds is not None:
+            return list(self.seeds)
+        return [self.seed + k for k in range(self.repetitions)]
+
+    def instance_specs(self) -> list[dict[str, Any]]:
+        """Every instance of the sweep as a picklable spec (generated ones are not built here)."""
+        specs: list[dict[str, Any]] = []
+        seen: set[str] = set()
+        base = Path(self.base_dir)
+        for block in self.instances:
+            if isinstance(block, GeneratedInstances):
+                for n in block.objects:
+                    for d in block.density:
+                        for j in range(block.count):
+                            spec = {
+                                "kind": "generated",
+                                "n_objects": n,
+                                "density": d,
+                                "width": block.width,
+                                "height": block.height,
+                                "buffers": block.buffers,
+                                "seed": block.seed + j,
+                            }
+                            spec["id"] = _generated_id(spec)
+                            if spec["id"] not in seen:
+                                seen.add(spec["id"])
+                                specs.append(spec)
+            else:
+                for path in _expand_files(block.files, base):
+                    spec = {"kind": "file", "path": str(path), "id": _file_id(path, base)}
+                    if spec["id"] not in seen:
+                        seen.add(spec["id"])
+                        specs.append(spec)
+        return specs
+
+    def tasks(self) -> list[Task]:
+        """The sweep: one :class:`Task` per (instance, planner, seed), in a stable order."""
+        from rearrange.bench.runner import Task
+
+        out = []
+        for spec in self.instance_specs():
+            for planner in self.planners:
+                for seed in self.run_seeds:
+                    out.append(
+                        Task(
+                            experiment=self.name,
+                            instance=spec,
+                            planner=planner.name,
+                            label=planner.key,
+                            params=dict(planner.params),
+                            n_buffers=planner.n_buffers,
+                            seed=seed,
+                            time_limit=self.time_limit,
+                            grace=self.grace_seconds,
+                            memory_limit=self.memory_limit,
+                            imports=tuple(self.imports),
+                            solver=self.solver,
+                        )
+                    )
+        return out
+
+    def to_json_dict(self) -> dict[str, Any]:
+        return self.model_dump(mode="json")
+
+    def fingerprint(self) -> str:
+        """A short hash of the configuration (stored with the results)."""
+        text = json.dumps(self.to_json_dict(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+# ---------------------------------------------------------------------- loading
+def parse_config(
+    text: str, source: str = "config", base_dir: str | Path = ".", check_planners: bool = True
+) -> BenchConfig:
+    """Validate TOML text as a :class:`BenchConfig`; raise :class:`ConfigError` if bad.
+
+    ``check_planners`` also checks that every planner is registered (after importing the
+    config's ``imports``) and accepts its parameters, and that instance globs match files.
+    """
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{source} is not valid TOML: {err}") from None
+    data["base_dir"] = str(base_dir)
+    try:
+        cfg = BenchConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(f"{source}: {_one_line(err)}") from None
+    except ValueError as err:  # raised inside a before-validator of a nested block
+        raise ConfigError(f"{source}: {err}") from None
+    try:
+        _check_files(cfg)
+        if check_planners:
+            check_planner_specs(cfg)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
+    return cfg
+
+
+def load_config(path: str | Path, check_planners: bool = True) -> BenchConfig:
+    """Read and validate a benchmark TOML file (instance globs are relative to its folder)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or str(err)
+        raise ConfigError(f"cannot read {p}: {reason}") from None
+    return parse_config(text, str(p), base_dir=p.parent, check_planners=check_planners)
+
+
+def preset_text(name: str, quick: bool = False) -> str:
+    """The TOML text of a shipped preset (``paper-density``, ``paper-monotone``, ...)."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r} (presets: {', '.join(PRESETS)})")
+    fname = f"{name}-quick.toml" if quick else f"{name}.toml"
+    return resources.files("rearrange.bench").joinpath("presets", fname).read_text("utf-8")
+
+
+def load_preset(name: str, quick: bool = False, check_planners: bool = True) -> BenchConfig:
+    """A shipped preset as a validated config."""
+    source = f"preset {name}{' (quick)' if quick else ''}"
+    return parse_config(preset_text(name, quick), source, check_planners=check_planners)
+
+
+def check_planner_specs(cfg: BenchConfig) -> None:
+    """Every planner is registered and accepts its parameters; else :class:`ConfigError`."""
+    for i, module in enumerate(cfg.imports):
+        try:
+            importlib.import_module(module)
+        except Exception as err:  # any import failure is a config problem
+            raise ConfigError(f"imports[{i}]: cannot import {module!r}: {err}") from None
+    from rearrange.planners.base import get_planner, planner_names
+
+    known = planner_names()
+    for i, spec in enumerate(cfg.planners):
+        if spec.name not in known:
+            raise ConfigError(
+                f"planners[{i}].name: unknown planner {spec.name!r} "
+                f"(registered: {', '.join(known) or 'none'})"
+            )
+        cls = get_planner(spec.name)
+        try:
+            cls(**spec.params)
+        except (TypeError, ValueError) as err:
+            raise ConfigError(f"planners[{i}].params: {err}") from None
+
+
+# ---------------------------------------------------------------------- helpers
+def _validate_at(model: type[BaseModel], data: Any, where: str) -> BaseModel:
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        raise ValueError(f"{where}.{_one_line(err)}") from None
+
+
+def _one_line(err: ValidationError) -> str:
+    first = err.errors()[0]
+    if first["type"] == "union_tag_invalid" or not first["loc"]:
+        return str(first["msg"]).removeprefix("Value error, ")
+    msg = format_validation_error(err, expected_format="")
+    return msg
+
+
+def _check_files(cfg: BenchConfig) -> None:
+    base = Path(cfg.base_dir)
+    for i, block in enumerate(cfg.instances):
+        if isinstance(block, FileInstances):
+            for j, pattern in enumerate(block.files):
+                if not _expand_files([pattern], base):
+                    raise ConfigError(
+                        f"instances[{i}].files[{j}]: {pattern!r} matches no file "
+                        f"(relative to {base.resolve()})"
+                    )
+            for path in _expand_files(block.files, base):
+                try:
+                    load_instance(path)
+                except InstanceError as err:
+                    raise ConfigError(f"instances[{i}].files: {err}") from None
+
+
+def _expand_files(patterns: list[str], base: Path) -> list[Path]:
+    out: list[Path] = []
+    for pattern in patterns:
+        full = pattern if Path(pattern).is_absolute() else str(base / pattern)
+        out.extend(Path(p) for p in sorted(glob.glob(full, recursive=True)) if Path(p).is_file())
+    return out
+
+
+def _generated_id(spec: dict[str, Any]) -> str:
+    ident = f"n{spec['n_objects']}-d{spec['density']:g}-s{spec['seed']}"
+    if spec["width"] != 1000.0 or spec["height"] != 1000.0:
+        ident += f"-w{spec['width']:g}x{spec['height']:g}"
+    if spec["buffers"]:
+        ident += f"-b{spec['buffers']}"
+    return ident
+
+
+def _file_id(path: Path, base: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(base.resolve()))
+    except ValueError:
+        return str(path)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return str(v)
