@@ -4,9 +4,10 @@ The checker is the final judge of every plan, independent of the region graph an
 finder (which approximate circles by polygons).  Replaying from the starts, each move must
 
 1. begin at its disc's current centre (within the instance tolerance);
-2. keep, along every segment, the disc inside the workspace: the segment lies in the
-   workspace polygon (not in a hole) and at distance >= ``r - tol`` from every boundary ring
-   (shapely's exact segment-to-polygon distance);
+2. keep, along every segment, the disc inside the workspace: the segment stays at distance
+   >= ``r - tol`` from every boundary ring (shapely's exact segment-to-ring distance), so it
+   never crosses the boundary and, since every path starts at a centre inside the workspace,
+   lies inside the polygon and outside its holes;
 3. keep, along every segment, distance >= ``2r - tol`` from every other disc's current
    centre (closed-form point-to-segment distance; touching discs are allowed).
 
@@ -94,62 +95,41 @@ def _fmt(p: np.ndarray) -> str:
     return f"({p[0]:.6g}, {p[1]:.6g})"
 
 
-class _Replay:
-    """The instance geometry the checker needs, computed once per check."""
+class _Walls:
+    """The workspace's boundary rings (outline, then holes), prepared once per check."""
 
     def __init__(self, instance: Instance) -> None:
-        self.instance = instance
+        ws = instance.workspace_polygon
         self.r = instance.radius
         self.tol = instance.tolerance
-        ws = instance.workspace_polygon
-        self.workspace = ws
         self.rings = np.asarray([ws.exterior, *ws.interiors], dtype=object)
-        self.ring_names = ["the workspace boundary"] + [
-            f"hole {h}" for h in range(len(ws.interiors))
-        ]
-        shapely.prepare(ws)
+        self.names = ["the workspace boundary"] + [f"hole {h}" for h in range(len(ws.interiors))]
 
-    def workspace_violation(self, k: int, obj: int, pts: np.ndarray) -> Violation | None:
-        """The first segment of ``pts`` along which the disc leaves the workspace."""
+    def violation(self, k: int, obj: int, pts: np.ndarray) -> Violation | None:
+        """The first segment of ``pts`` along which the disc pokes out of the workspace.
+
+        A segment clear of every ring does not cross the boundary, so it stays on the side of
+        its first point; by induction from the (validated) starts, that is the inside.
+        """
         segs = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
         dist = shapely.distance(self.rings[:, None], segs[None, :])  # (rings, segments)
-        r, tol = self.r, self.tol
-        for s in range(len(segs)):
-            ring = int(np.argmin(dist[:, s]))
-            d = float(dist[ring, s])
-            if d < r - tol:
-                return Violation(
-                    "workspace",
-                    k,
-                    obj,
-                    s,
-                    d,
-                    r,
-                    f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> "
-                    f"{_fmt(pts[s + 1])}: the disc's centre comes within "
-                    f"{d:.9g} of {self.ring_names[ring]}, at least {r:.9g} (the radius) "
-                    "is needed",
-                )
-            # clear of every ring: the whole segment is on one side; test one point
-            if not shapely.contains_xy(self.workspace, *pts[s]):
-                where = self._outside_where(pts[s])
-                return Violation(
-                    "workspace",
-                    k,
-                    obj,
-                    s,
-                    -d,
-                    r,
-                    f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> "
-                    f"{_fmt(pts[s + 1])} lies {where}",
-                )
-        return None
-
-    def _outside_where(self, p: np.ndarray) -> str:
-        for h, hole in enumerate(self.workspace.interiors):
-            if shapely.contains_xy(shapely.Polygon(hole), *p):
-                return f"inside hole {h} (an obstacle)"
-        return "outside the workspace"
+        bad = np.flatnonzero(dist.min(axis=0) < self.r - self.tol)
+        if len(bad) == 0:
+            return None
+        s = int(bad[0])
+        ring = int(np.argmin(dist[:, s]))
+        d = float(dist[ring, s])
+        return Violation(
+            "workspace",
+            k,
+            obj,
+            s,
+            d,
+            self.r,
+            f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])}: "
+            f"the disc's centre comes within {d:.9g} of {self.names[ring]}, at least "
+            f"{self.r:.9g} (the radius) is needed",
+        )
 
 
 def _collision(
@@ -208,7 +188,7 @@ def check_moves(
     r, tol = instance.radius, instance.tolerance
     goals = np.asarray(instance.goals, dtype=float)
     cur = np.asarray(instance.starts, dtype=float).copy()
-    geo = _Replay(instance)
+    walls = _Walls(instance)
     buffers_used = 0
 
     def report(v: Violation | None, solved: bool = False) -> CheckReport:
@@ -251,7 +231,7 @@ def check_moves(
                 )
             )
         pts[0] = cur[i]  # replay from the disc's exact centre
-        v = geo.workspace_violation(k, i, pts)
+        v = walls.violation(k, i, pts)
         c = _collision(k, i, pts, cur, 2 * r - tol, 2 * r)
         if c is not None and (v is None or c.segment < v.segment):  # type: ignore[operator]
             v = c
