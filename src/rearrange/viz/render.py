@@ -1,0 +1,180 @@
+"""Render an instance or a plan to a file: ``.png``/``.svg``/``.pdf`` stills, ``.gif``/``.mp4``.
+
+This is what ``rearrange render`` and ``rearrange solve --render`` call.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from rearrange.instance import Instance
+from rearrange.viz.animate import AnimationError, animate_plan
+from rearrange.viz.instance import draw_instance
+from rearrange.viz.layout import make_layout
+from rearrange.viz.moves import buffer_ends, buffer_flags
+from rearrange.viz.plan import draw_plan, plan_legend_handles
+from rearrange.viz.source import PlanLike, is_plan, load_source
+
+STILL_SUFFIXES = (".png", ".svg", ".pdf")
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+SUFFIXES = STILL_SUFFIXES + ANIMATION_SUFFIXES
+TITLE_PX = 34
+LEGEND_PX = 30
+COLORBAR_PX = 80
+
+
+class RenderError(AnimationError):
+    """A picture cannot be made as asked; the message says why (one line)."""
+
+
+def check_output(out: str | Path) -> str:
+    """The lower-case suffix of ``out`` if it is one we can write, else :class:`RenderError`."""
+    p = Path(out)
+    suffix = p.suffix.lower()
+    if suffix not in SUFFIXES:
+        shown = f"'{p.suffix}'" if p.suffix else "no suffix"
+        raise RenderError(
+            f"cannot render to {p.name}: {shown} is not a picture type; "
+            "use .png, .svg, .pdf, .gif or .mp4"
+        )
+    if not p.parent.is_dir():
+        raise RenderError(f"cannot write {p}: directory {p.parent} does not exist")
+    return suffix
+
+
+def _title(source: Instance | PlanLike) -> str:
+    inst = source.instance if is_plan(source) else source
+    name = str(inst.metadata.get("name", "")) or "instance"
+    head = f"{name}: {inst.n} objects, radius {inst.radius:g}"
+    if not is_plan(source):
+        nb = len(inst.buffers)
+        return head + (f", {nb} candidate buffer{'s' if nb != 1 else ''}" if nb else "")
+    status = str(getattr(source.status, "value", source.status))
+    n_moves = len(source.moves)
+    parked = sum(buffer_flags(source))
+    planner = f"{source.planner}, " if source.planner else ""
+    return f"{name}: {planner}{status}, {n_moves} transfers ({parked} to a buffer)"
+
+
+def region_graph_for(source: Instance | PlanLike) -> Any:
+    """The region graph over the instance's poses (plus a plan's buffer positions)."""
+    from rearrange.problem import Problem
+
+    if is_plan(source):
+        problem = Problem(source.instance, extra_buffers=buffer_ends(source))
+    else:
+        problem = Problem(source)
+    return problem.graph()
+
+
+def still_figure(
+    source: Instance | PlanLike,
+    *,
+    regions: bool = False,
+    graph: Any = None,
+    width_px: int = 800,
+    dpi: int = 100,
+) -> Figure:
+    """The still picture of an instance or plan as a matplotlib figure (fixed pixel layout).
+
+    ``regions`` draws the region graph underneath (``graph``, or built from the source).
+    """
+    plan = source if is_plan(source) else None
+    inst: Instance = plan.instance if plan is not None else source  # type: ignore[union-attr]
+    if regions and graph is None:
+        graph = region_graph_for(source)
+    lay = make_layout(
+        inst,
+        width_px=width_px,
+        dpi=dpi,
+        top_px=TITLE_PX,
+        bottom_px=LEGEND_PX if plan is not None else 0,
+        right_px=COLORBAR_PX if graph is not None else 0,
+    )
+    fig, ax = lay.fig, lay.ax
+    alpha = 1.0
+    if graph is not None:
+        from rearrange.viz.regions import draw_regions
+
+        reg = draw_regions(ax, graph)
+        cb = fig.colorbar(reg.mappable, cax=lay.cax)
+        cb.set_label("poses covering the face", fontsize=9)
+        cb.ax.tick_params(labelsize=8)
+        n_levels = len(set(reg.depths)) if reg.depths else 1
+        cb.set_ticks(range(max(reg.depths, default=0) + 1) if n_levels <= 12 else cb.get_ticks())
+        alpha = 0.6
+    if plan is not None:
+        draw_plan(ax, plan)
+        fig.legend(
+            handles=plan_legend_handles(),
+            loc="lower center",
+            ncol=4,
+            fontsize=9,
+            frameon=False,
+            bbox_to_anchor=(0.5, 0.0),
+        )
+    else:
+        draw_instance(ax, inst, disc_alpha=alpha)
+    fig.text(
+        0.5,
+        1 - (TITLE_PX / 2) / lay.height_px,
+        _title(source),
+        ha="center",
+        va="center",
+        fontsize=12,
+    )
+    return fig
+
+
+def render_to_file(
+    source: Instance | PlanLike | str | Path,
+    out: str | Path,
+    regions: bool = False,
+    fps: int = 20,
+    duration: float | None = None,
+    *,
+    width_px: int | None = None,
+    dpi: int = 100,
+) -> Path:
+    """Write a picture of ``source`` (an instance, a plan, or a file of either) to ``out``.
+
+    The suffix of ``out`` picks the kind: ``.png``/``.svg``/``.pdf`` for a still (a plan is
+    drawn with its move paths), ``.gif``/``.mp4`` for an animation of a plan (``fps``,
+    ``duration``).  ``regions`` draws the region graph underneath.  Raises
+    :class:`RenderError` (a ``ValueError``) with a one-line reason when it cannot.
+    """
+    suffix = check_output(out)
+    if isinstance(source, str | Path):
+        source = load_source(source)
+    out = Path(out)
+    if suffix in ANIMATION_SUFFIXES:
+        if not is_plan(source):
+            raise RenderError(
+                f"cannot animate an instance into {out.name}: it has no moves; "
+                "give a plan, or render the instance to .png, .svg or .pdf"
+            )
+        graph = region_graph_for(source) if regions else None
+        animate_plan(
+            source,  # type: ignore[arg-type]
+            out,
+            fps=fps,
+            duration=duration,
+            width_px=width_px or 640,
+            dpi=dpi,
+            graph=graph,
+        )
+        return out
+    fig = still_figure(source, regions=regions, width_px=width_px or 800, dpi=dpi)
+    fig.savefig(out, dpi=dpi, metadata=_metadata(suffix))
+    return out
+
+
+def _metadata(suffix: str) -> dict[str, Any]:
+    if suffix == ".png":
+        return {"Software": "rearrange"}
+    if suffix == ".svg":
+        return {"Creator": "rearrange", "Date": None}
+    return {"Creator": "rearrange", "CreationDate": None}
