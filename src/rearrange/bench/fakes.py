@@ -108,7 +108,7 @@ class HogPlanner(Planner):
         blocks = []
         try:
             while True:
-                blocks.append(bytearray(b"\x01") * (32 * 2**20))
+                blocks.append(np.ones(4 * 2**20))  # 32 MiB, written (so resident)
                 time.sleep(0.03)  # lets the supervisor sample the growth
         except MemoryError:
             if self.options.die:  # like a C extension that aborts when malloc fails

@@ -1,3 +1,110 @@
-"""`rearrange` sub-commands (bench); filled in by its owner."""
+"""`rearrange bench` (run a sweep) and `rearrange report` (figures and tables from results)."""
 
-from rearrange.cli.app import app  # noqa: F401
+from __future__ import annotations
+
+from enum import StrEnum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from rearrange.cli.app import app, fail
+
+
+class ExecutorKind(StrEnum):
+    local = "local"
+    ray = "ray"
+
+
+@app.command()
+def bench(
+    config: Annotated[
+        Path | None, typer.Argument(help="Sweep configuration (TOML); or use --preset.")
+    ] = None,
+    output: Annotated[
+        Path, typer.Option("--output", "-o", help="Results folder (created if needed).")
+    ] = Path("results"),
+    preset: Annotated[
+        str | None,
+        typer.Option(
+            help="A shipped experiment: paper-density, paper-monotone, paper-nonmonotone."
+        ),
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="The preset's reduced variant (minutes on 2 cores).")
+    ] = False,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Skip the runs already in the results folder.")
+    ] = False,
+    jobs: Annotated[
+        int | None, typer.Option("--jobs", "-j", help="Runs at a time (default: the cores).")
+    ] = None,
+    executor: Annotated[
+        ExecutorKind, typer.Option(help="Where runs happen: local processes or Ray.")
+    ] = ExecutorKind.local,
+    address: Annotated[
+        str | None, typer.Option(help="Ray cluster address (with --executor ray).")
+    ] = None,
+    progress: Annotated[
+        bool, typer.Option("--progress/--no-progress", help="Show the progress bar and summary.")
+    ] = True,
+    show_config: Annotated[
+        bool, typer.Option("--show-config", help="Print the configuration's TOML and stop.")
+    ] = False,
+) -> None:
+    """Run a benchmark sweep: every instance x planner x seed, each run isolated."""
+    from rearrange.bench.config import ConfigError, load_config, load_preset, preset_text
+    from rearrange.bench.executors import ExecutorError
+    from rearrange.bench.store import StoreError
+    from rearrange.bench.sweep import run_sweep
+
+    if (config is None) == (preset is None):
+        fail("give either a CONFIG file or --preset NAME (not both)")
+    if quick and preset is None:
+        fail("--quick applies to --preset only")
+    if jobs is not None and jobs < 1:
+        fail(f"--jobs must be at least 1, got {jobs}")
+    try:
+        if show_config:
+            text = preset_text(preset, quick) if preset else Path(config).read_text()  # type: ignore[arg-type]
+            print(text, end="")
+            return
+        cfg = load_preset(preset, quick) if preset else load_config(config)  # type: ignore[arg-type]
+        result = run_sweep(
+            cfg,
+            output,
+            resume=resume,
+            jobs=jobs,
+            executor=executor.value,
+            address=address,
+            progress=progress,
+        )
+    except (ConfigError, StoreError, ExecutorError) as err:
+        fail(str(err))
+    except OSError as err:
+        fail(f"{err.filename or output}: {err.strerror or err}")
+    except KeyboardInterrupt:
+        fail(f"interrupted; the finished runs are in {output}: re-run with --resume", 130)
+    print(f"{len(result.rows)} runs done ({result.skipped} skipped as already done) -> {output}")
+
+
+@app.command()
+def report(
+    results: Annotated[Path, typer.Argument(help="A results folder written by `rearrange bench`.")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Figure folder (default RESULTS/figures).")
+    ] = None,
+) -> None:
+    """Draw the paper-style figures (PNG and SVG) and a Markdown summary from results."""
+    from rearrange.bench.report import write_report
+    from rearrange.bench.store import StoreError
+
+    out = output or (results / "figures")
+    try:
+        files = write_report(results, out)
+    except StoreError as err:
+        fail(str(err))
+    except OSError as err:
+        fail(f"{err.filename or out}: {err.strerror or err}")
+    for f in files:
+        print(f)
