@@ -63,8 +63,9 @@ def _sample_arrangement(
                     f"tries: density {density:g} is too high for random placement "
                     "(it jams near 0.5); use a lower density"
                 )
-            cand = rng.uniform(lo, hi, size=(_BATCH, 2))
-            tries += _BATCH
+            batch = 8 if tries == 0 else _BATCH  # small first draw: cheap at low density
+            cand = rng.uniform(lo, hi, size=(batch, 2))
+            tries += batch
             if k:
                 d2 = ((cand[:, None, :] - placed[None, :k, :]) ** 2).sum(axis=2)
                 ok = np.flatnonzero((d2 >= min_d2).all(axis=1))
