@@ -26,3 +26,4 @@ __all__ = [
 ]
 
 # Planner modules register themselves on import; add new ones here.
+from rearrange.planners import dfs_dp  # noqa: F401

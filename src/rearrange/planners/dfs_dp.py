@@ -1,0 +1,65 @@
+"""``dfs_dp``: the paper's DFS_DP monotone solver (complete over the region graph).
+
+A thin planner around :class:`~rearrange.planners.dp.MonotoneSearch` started from the starts:
+``solved`` gives one move per disc; ``infeasible`` is a proof that the region graph admits no
+monotone plan.  ``pruning = false`` runs the paper's plain algorithm (objects in index order,
+the path dictionary only), so the paper's numbers can be reproduced beside ours.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
+from rearrange.planners.dp import MonotoneSearch, SearchResult
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from rearrange.deadline import Deadline
+    from rearrange.problem import Problem
+
+_STATUS = {
+    "solved": Status.SOLVED,
+    "exhausted": Status.INFEASIBLE,
+    "timeout": Status.TIMEOUT,
+    "budget": Status.TIMEOUT,
+}
+
+
+def search_result_to_planner_result(res: SearchResult) -> PlannerResult:
+    """Map a :class:`SearchResult` to a :class:`PlannerResult` with the search's statistics."""
+    stats = {"nodes": res.nodes, **res.stats}
+    if res.reason:
+        stats["reason"] = res.reason
+    return PlannerResult(
+        status=_STATUS[res.status],
+        moves=list(res.moves) if res.moves is not None else None,
+        stats=stats,
+        message=res.reason,
+    )
+
+
+@register
+class DfsDp(Planner):
+    """DFS over the subsets of discs at their goals with a per-pair path dictionary."""
+
+    name = "dfs_dp"
+    summary = "DFS_DP: depth-first DP over subsets of discs at goal (monotone, complete)"
+    capabilities = Capabilities(
+        monotone_only=True,
+        complete=True,
+        optimal=True,
+        notes="complete over the region graph: 'infeasible' proves no monotone plan exists",
+    )
+
+    @dataclass
+    class Options:
+        pruning: bool = True  # false: the paper's plain algorithm
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        graph = problem.graph(deadline)
+        goals = [problem.goal_pose(i) for i in range(problem.n)]
+        search = MonotoneSearch(graph, goals, pruning=self.options.pruning)
+        return search_result_to_planner_result(search.search(deadline=deadline))

@@ -1,0 +1,193 @@
+"""The solve pipeline: instance -> region graph -> planner -> polylines -> exact check -> plan.
+
+:func:`solve` runs every step under ONE :class:`~rearrange.deadline.Deadline`, so a time limit
+covers the graph build, the planning and the path realization alike, and turns whatever
+happens into a :class:`~rearrange.plan.Plan` with a status:
+
+* ``solved``: the planner's moves, realized as polylines, passed the exact checker;
+* ``infeasible``: the planner exhausted its search space (for a complete planner: a proof);
+* ``timeout``: the deadline passed (a planner's best plan so far is kept when it checks);
+* ``error``: the planner raised, the moves could not be realized, or the checker rejected
+  them (the message says which; a plan never claims ``solved`` without the checker's word).
+
+Examples
+--------
+>>> from rearrange import examples
+>>> out = solve(examples.load("swap-and-shift"), planner="dfs_dp")  # doctest: +SKIP
+>>> out.plan.status                                                  # doctest: +SKIP
+'infeasible'
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rearrange.check import CheckReport, check_plan
+from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.instance import Instance
+from rearrange.plan import Plan, PlanMove
+from rearrange.planners.base import Move, PlannerResult, Status, get_planner
+from rearrange.problem import Problem
+
+__all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve"]
+
+#: The planner ``rearrange solve`` uses when none is named: the strongest one available.
+DEFAULT_PLANNER = "dfs_dp"
+
+
+@dataclass
+class SolveOutcome:
+    """A plan (always), the planner's raw result, and the checker's report (solved plans)."""
+
+    plan: Plan
+    result: PlannerResult
+    report: CheckReport | None
+
+
+def _realize(problem: Problem, moves: list[Move], deadline: Deadline) -> list[PlanMove]:
+    """Polylines for ``moves`` (helper "paths"), or straight segments while it is missing."""
+    try:
+        from rearrange.realize import realize_moves
+    except ImportError:  # pragma: no cover - only before rearrange.realize exists
+        out = []
+        for m in moves:
+            deadline.check()
+            a, b = problem.poses[m.src], problem.poses[m.dst]
+            out.append(PlanMove(object=m.obj, path=[tuple(a), tuple(b)]))
+        return out
+    return realize_moves(problem, moves, deadline)
+
+
+def _sampled_buffers(
+    instance: Instance, count: int | None, rng: np.random.Generator
+) -> np.ndarray | None:
+    from rearrange.generation import sample_buffers
+
+    if count is None:
+        try:
+            from rearrange.planners.buffers import default_buffer_count
+        except ImportError:  # pragma: no cover - only before the non-monotone helper lands
+            count = 4
+        else:
+            count = default_buffer_count(instance.n)
+    if count <= 0:
+        return None
+    return sample_buffers(instance, int(count), rng)
+
+
+def solve(
+    instance: Instance,
+    planner: str = DEFAULT_PLANNER,
+    params: dict[str, Any] | None = None,
+    time_limit: float | None = 30.0,
+    seed: int | None = 0,
+    n_buffers: int | None = None,
+) -> SolveOutcome:
+    """Solve ``instance`` with ``planner`` within ``time_limit`` seconds (``None``: no limit).
+
+    Non-monotone planners get ``n_buffers`` sampled candidate buffers (default: the
+    non-monotone helper's count for the instance's size) besides the instance's own.  The
+    planner gets a private ``numpy.random.Generator`` seeded with ``seed``.
+
+    Raises
+    ------
+    KeyError
+        Unknown planner name (the message lists the known ones).
+    rearrange.planners.base.PlannerOptionError
+        A parameter the planner does not have, or of the wrong type.
+    """
+    t_start = time.perf_counter()
+    deadline = Deadline.after(time_limit)
+    cls = get_planner(planner)
+    params = dict(params or {})
+    algo = cls(**params)
+    rng = np.random.default_rng(seed)
+    stats: dict[str, Any] = {"seed": seed, "params": {**cls.parameters(), **params}}
+    if time_limit is not None:
+        stats["time_limit"] = time_limit
+
+    graph_seconds = planning_seconds = path_seconds = 0.0
+    plan_moves: list[PlanMove] = []
+    report: CheckReport | None = None
+    result: PlannerResult
+    try:
+        extra = (
+            None if cls.capabilities.monotone_only else _sampled_buffers(instance, n_buffers, rng)
+        )
+        problem = Problem(instance, extra)
+        stats["n_buffers"] = problem.n_poses - 2 * problem.n
+        t0 = time.perf_counter()
+        try:
+            graph = problem.graph(deadline)
+        finally:
+            graph_seconds = time.perf_counter() - t0
+        stats["faces"] = graph.n_faces
+        stats["poses"] = graph.n_poses
+        t0 = time.perf_counter()
+        try:
+            result = algo.plan(problem, deadline, rng)
+        except DeadlineExceeded:
+            result = PlannerResult(Status.TIMEOUT, message="time limit reached")
+        except Exception as err:  # a planner bug must not take the caller down
+            result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+        finally:
+            planning_seconds = time.perf_counter() - t0
+        if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
+            t0 = time.perf_counter()
+            try:
+                plan_moves = _realize(problem, result.moves, deadline)
+            except DeadlineExceeded:
+                plan_moves = []
+                result = PlannerResult(
+                    Status.TIMEOUT, stats=result.stats, message="time limit reached in paths"
+                )
+            except Exception as err:
+                plan_moves = []
+                result = PlannerResult(
+                    Status.ERROR,
+                    stats=result.stats,
+                    message=f"path realization failed: {type(err).__name__}: {err}",
+                )
+            finally:
+                path_seconds = time.perf_counter() - t0
+    except DeadlineExceeded:
+        result = PlannerResult(Status.TIMEOUT, message="time limit reached building the graph")
+    except Exception as err:
+        result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+
+    status = result.status
+    if status == Status.SOLVED and not result.moves:
+        plan_moves = []  # every disc already stands on its goal
+    t0 = time.perf_counter()
+    if status in (Status.SOLVED, Status.TIMEOUT) and (plan_moves or status == Status.SOLVED):
+        candidate = Plan(instance=instance, planner=planner, status=status.value, moves=plan_moves)
+        report = check_plan(candidate)
+        if not (report.solved if status == Status.SOLVED else report.valid):
+            msg = f"checker rejected the plan: {report.summary()}"
+            result = PlannerResult(Status.ERROR, stats=result.stats, message=msg)
+            status, plan_moves = Status.ERROR, []
+    check_seconds = time.perf_counter() - t0
+
+    stats.update(
+        {k: v for k, v in result.stats.items() if k not in stats},
+    )
+    stats.update(
+        time=time.perf_counter() - t_start,
+        graph_seconds=graph_seconds,
+        planning_seconds=planning_seconds,
+        path_seconds=path_seconds,
+        check_seconds=check_seconds,
+        nodes=int(result.stats.get("nodes", 0)),
+        transfers=len(plan_moves),
+        buffers_used=report.buffers_used if report is not None and plan_moves else 0,
+    )
+    if result.message:
+        stats["message"] = result.message
+    plan = Plan(
+        instance=instance, planner=planner, status=status.value, moves=plan_moves, stats=stats
+    )
+    return SolveOutcome(plan=plan, result=result, report=report)
