@@ -26,4 +26,9 @@ __all__ = [
 ]
 
 # Planner modules register themselves on import; add new ones here.
-from rearrange.planners import dfs_dp  # noqa: F401
+from rearrange.planners import (
+    brute_force,  # noqa: F401
+    dfs_dp,  # noqa: F401
+    edfs_dp,  # noqa: F401
+    informed,  # noqa: F401
+)

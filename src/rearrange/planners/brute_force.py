@@ -1,0 +1,72 @@
+"""The optimum over up to two buffered discs at the discrete candidate poses (brute force).
+
+Levels are tried in increasing order: 0 buffer visits (plain DFS_DP), then every single
+perturbation ``{o: (b,)}``, then every pair of visits, either two discs ``{o1: (b1,),
+o2: (b2,)}`` or one disc twice ``{o: (b1, b2)}``, where a buffer ``b`` is any candidate pose
+(sampled or given buffers, other discs' starts and goals) other than the disc's own goal.
+Each choice is decided completely by :class:`~rearrange.planners.dp.MonotoneSearch` with
+those routes (every other disc moves once, straight to its goal), so the first plan found
+uses the fewest buffer visits in that space: the optimum the paper's experiment compares
+against.  ``infeasible`` means more than ``max_buffers`` visits are needed (or none works).
+
+The result's ``stats["buffers_needed"]`` (0, 1 or 2) classifies an instance into the paper's
+1- and 2-buffer sets.  The number of choices grows as ``(n * P)^2`` for ``P`` poses, so the
+level-2 proof is expensive for large ``n``; choices are tried best-ranked first, so a
+solution, when there is one, tends to come early.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
+from rearrange.planners.edfs_dp import RoutedSearch, fewest_routed
+
+if TYPE_CHECKING:
+    from rearrange.problem import Problem
+
+
+@dataclass
+class BruteForceOptions:
+    max_buffers: int = 2
+
+
+@register
+class BruteForce(Planner):
+    """Fewest buffer visits (0, 1, then 2) over the candidate poses: the optimum there."""
+
+    name = "brute_force"
+    summary = "exhaustive: fewest buffers over up to two buffered moves at candidate poses"
+    capabilities = Capabilities(
+        monotone_only=False,
+        complete=False,
+        optimal=True,
+        notes="optimal among plans with at most max_buffers buffer visits at the candidate "
+        "poses (given/sampled buffers, starts, goals); infeasible if more are needed",
+    )
+    Options = BruteForceOptions
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        k = int(self.options.max_buffers)
+        if not 0 <= k <= 2:
+            return PlannerResult(Status.ERROR, message="brute_force.max_buffers must be 0, 1 or 2")
+        search = RoutedSearch(problem, problem.graph(deadline))
+        try:
+            out = fewest_routed(search, k, deadline, same_disc=True)
+        except DeadlineExceeded:
+            return PlannerResult(Status.TIMEOUT, stats=search.stats())
+        stats = search.stats() | {
+            "choices_tried": out.tried,
+            "levels_exhausted": out.exhausted_levels,
+        }
+        if out.moves is None:
+            return PlannerResult(
+                Status.INFEASIBLE, stats=stats, message=f"more than {k} buffer visits are needed"
+            )
+        stats["buffers_needed"] = out.level
+        stats["routed"] = {str(o): list(r) for o, r in (out.routes or {}).items()}
+        return PlannerResult(Status.SOLVED, moves=list(out.moves), stats=stats)
