@@ -1,0 +1,270 @@
+"""The region graph: exactness against a fine polygon reference, invariants, degeneracies."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon, box
+
+from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.geometry.arrangement import INFLATION, RegionGraph
+from rearrange.instance import load_instance
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "rearrange" / "examples"
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "examples"
+
+
+def _example(name: str):
+    for folder in (EXAMPLES, SHARED):
+        p = folder / f"{name}.instance.json"
+        if p.exists():
+            return load_instance(p)
+    raise FileNotFoundError(name)
+
+
+def random_poses(rng: np.random.Generator, n: int, density: float, width: float = 1000.0):
+    """Two feasible arrangements of ``n`` discs plus two free buffers, as in the paper."""
+    r = math.sqrt(density * width * width / (math.pi * n))
+
+    def arrangement() -> list[np.ndarray]:
+        pts: list[np.ndarray] = []
+        tries = 0
+        while len(pts) < n and tries < 20000:
+            tries += 1
+            p = rng.uniform(r, width - r, 2)
+            if not pts or np.min(np.hypot(*(np.asarray(pts) - p).T)) >= 2 * r:
+                pts.append(p)
+        return pts
+
+    pts = arrangement() + arrangement() + [rng.uniform(r, width - r, 2) for _ in range(2)]
+    return box(r, r, width - r, width - r), np.asarray(pts), r
+
+
+def reference_labels(free: Polygon, poses: np.ndarray, r: float) -> list[int]:
+    """Labels of the faces found by GEOS on very fine polygons (the oracle)."""
+    big_r = 2 * r * (1 + INFLATION)
+    discs = shapely.buffer(shapely.points(poses), big_r, quad_segs=512)
+    lines = shapely.union_all(np.append(shapely.boundary(discs), [free.boundary]))
+    faces = [
+        f
+        for f in shapely.get_parts(shapely.polygonize([lines]))
+        if free.contains(f.representative_point())
+    ]
+    out = []
+    for f in faces:
+        q = np.asarray(f.representative_point().coords[0])
+        inside = np.flatnonzero(np.hypot(*(poses - q).T) < big_r)
+        out.append(sum(1 << int(i) for i in inside))
+    return sorted(out)
+
+
+def circle_groups(poses: np.ndarray) -> set[int]:
+    groups = set()
+    for p in range(len(poses)):
+        d = np.hypot(*(poses - poses[p]).T)
+        groups.add(sum(1 << int(q) for q in np.flatnonzero(d < 1e-9)))
+    return groups
+
+
+def far_from_tangency(poses: np.ndarray, r: float, free: Polygon) -> bool:
+    """The reference polygons are unreliable within ~1e-5 R of a tangency."""
+    big_r = 2 * r * (1 + INFLATION)
+    d = np.hypot(*(poses[:, None, :] - poses[None, :, :]).transpose(2, 0, 1))
+    off = np.abs(d[np.triu_indices(len(poses), 1)] - 2 * big_r)
+    walls = np.abs(shapely.distance(free.boundary, shapely.points(poses)) - big_r)
+    return bool(np.all(off > 1e-4 * big_r) and np.all(walls > 1e-4 * big_r))
+
+
+def check_invariants(g: RegionGraph, poses: np.ndarray) -> None:
+    groups = circle_groups(poses)
+    for a in range(g.n_faces):
+        for b in g.neighbors[a]:
+            assert a in g.neighbors[b]
+            assert g.labels[a] ^ g.labels[b] in groups, "labels must differ by one circle"
+    for p in range(len(poses)):
+        f = g.pose_face[p]
+        assert f >= 0
+        assert g.labels[f] >> p & 1, "a pose's centre lies inside its own disc"
+    v, e, f, k = g.euler_counts()
+    assert v - e + f == 1 + k
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    n=st.integers(1, 30),
+    density=st.floats(0.05, 0.35),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_faces_and_labels_match_fine_polygon_reference(n: int, density: float, seed: int) -> None:
+    free, poses, r = random_poses(np.random.default_rng(seed), n, density)
+    assume(far_from_tangency(poses, r, free))
+    g = RegionGraph.build(free, poses, r)
+    assert sorted(g.labels) == reference_labels(free, poses, r)
+    check_invariants(g, poses)
+
+
+@settings(max_examples=25, deadline=None)
+@given(n=st.integers(2, 25), density=st.floats(0.05, 0.3), seed=st.integers(0, 2**31 - 1))
+def test_labels_agree_with_exact_circle_test_inside_faces(n: int, density: float, seed: int):
+    free, poses, r = random_poses(np.random.default_rng(seed), n, density)
+    g = RegionGraph.build(free, poses, r)
+    big_r = 2 * r * (1 + INFLATION)
+    for f in range(g.n_faces):
+        poly = g.face_polygon(f)
+        if poly.is_empty or poly.area < 1e-6 * r * r:
+            continue  # slivers: the sampled polygon is too coarse to hold a safe point
+        x, y = g.face_point(f)
+        d = np.hypot(poses[:, 0] - x, poses[:, 1] - y)
+        if np.any(np.abs(d - big_r) < 1e-7 * big_r):
+            continue
+        exact = sum(1 << int(i) for i in np.flatnonzero(d < big_r))
+        assert g.labels[f] == exact
+
+
+@pytest.mark.parametrize("name", ["l-with-post", "swap-and-shift"])
+def test_examples_match_reference(name: str) -> None:
+    inst = _example(name)
+    poses = inst.poses()
+    g = RegionGraph.build(inst.free_space, poses, inst.radius)
+    assert sorted(g.labels) == reference_labels(inst.free_space, poses, inst.radius)
+    check_invariants(g, poses)
+
+
+def test_polygon_workspace_with_hole_blocks_and_allows() -> None:
+    inst = _example("l-with-post")
+    g = RegionGraph.build(inst.free_space, inst.poses(), inst.radius)
+    n = inst.n
+    # object 1 (start in the upper arm) reaches its goal in the lower arm, around the post,
+    # alone or with object 0 on its start (3 away from that goal: more than 2r)
+    assert g.query(1, n + 1, 0).ok
+    assert g.query(1, n + 1, 1 << 0).ok
+    # goal of 0 is the start of 1: while object 1 stands there, object 0 cannot arrive
+    assert not g.query(0, n + 0, 1 << 1).ok
+
+
+def _gap_instance(factor: float, r: float = 1.0):
+    """Two discs whose centres are ``4r * factor`` apart, walled in left and right."""
+    xa = 2.0 * r
+    xb = xa + 4 * r * factor
+    width, height = xb + 2.0 * r, 20.0 * r
+    free = box(r, r, width - r, height - r)
+    mid = height / 2
+    poses = np.array(
+        [[xa, mid], [xb, mid], [(xa + xb) / 2, mid - 6 * r], [(xa + xb) / 2, mid + 6 * r]]
+    )
+    return free, poses, r
+
+
+@pytest.mark.parametrize(
+    ("factor", "open_"),
+    [(1 - 1e-7, False), (1.0, False), (1 + 1e-7, False), (1 + 1e-3, True), (1.01, True)],
+)
+def test_near_tangent_pairs_never_open_a_false_passage(factor: float, open_: bool) -> None:
+    free, poses, r = _gap_instance(factor)
+    g = RegionGraph.build(free, poses, r)
+    check_invariants(g, poses)
+    q = g.query(2, 3, 0b11)
+    assert q.ok is open_
+    if not q.ok:
+        assert q.blockers and q.blockers & ~0b11 == 0
+    assert g.query(2, 3, 0b01).ok and g.query(2, 3, 0b10).ok
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e-9, -1e-9, 2e-4, 2e-3, 1e-2])
+def test_disc_near_the_wall(offset: float) -> None:
+    """The only passage runs between a disc and the floor: open only if the gap is real."""
+    r = 1.0
+    y = r + 2 * r + offset * r  # the gap between the 2r-circle and the floor is offset * r
+    height = y + 2.5 * r  # above the disc the room is closed
+    free = box(r, r, 20 - r, height - r)
+    poses = np.array([[10.0, y], [3.0, y], [17.0, y]])
+    g = RegionGraph.build(free, poses, r)
+    check_invariants(g, poses)
+    q = g.query(1, 2, 1 << 0)
+    gap = offset * r
+    if gap > 4 * INFLATION * r:
+        assert q.ok
+    elif gap <= 0:
+        assert not q.ok  # touching or overlapping: no passage
+    assert g.query(1, 2, 0).ok
+
+
+def test_coincident_poses_share_a_circle() -> None:
+    r = 1.0
+    free = box(r, r, 16 - r, 8 - r)
+    # a chain: goal of i is the start of i + 1
+    starts = [[3.0, 4.0], [6.0, 4.0], [9.0, 4.0]]
+    goals = [[6.0, 4.0], [9.0, 4.0], [12.0, 4.0]]
+    poses = np.asarray(starts + goals)
+    g = RegionGraph.build(free, poses, r)
+    check_invariants(g, poses)
+    assert g.pose_face[1] == g.pose_face[3]  # start 1 == goal 0
+    n = 3
+    # object 2 goes first, then 1, then 0
+    assert g.query(2, n + 2, (1 << 0) | (1 << 1)).ok
+    assert not g.query(0, n + 0, (1 << 1) | (1 << 2)).ok
+
+
+def test_triple_point_and_grid_rows() -> None:
+    r = 1.0
+    big_r = 2 * r * (1 + INFLATION)
+    c = np.array([7.0, 6.0])
+    tri = [c + big_r * np.array([math.cos(a), math.sin(a)]) for a in (0.3, 2.2, 4.0)]
+    grid = [[x, y] for x in (2.0, 4.0, 6.0, 12.0) for y in (1.0 + r, 11.0 - r)]
+    for poses in (np.asarray(tri), np.asarray(grid), np.asarray(tri + grid[:3])):
+        g = RegionGraph.build(box(r, r, 14 - r, 12 - r), poses, r)
+        check_invariants(g, poses)
+
+
+def test_query_walk_blockers_and_reachability_are_consistent() -> None:
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        free, poses, r = random_poses(rng, 20, 0.25)
+        g = RegionGraph.build(free, poses, r)
+        n_p = len(poses)
+        for _ in range(60):
+            src, dst = (int(x) for x in rng.choice(n_p, 2, replace=False))
+            occ = 0
+            for p in rng.choice(n_p, int(rng.integers(0, n_p // 2)), replace=False).tolist():
+                if p not in (src, dst):
+                    occ |= 1 << int(p)
+            q = g.query(src, dst, occ)
+            reach = g.reachable_poses(src, occ)
+            assert q.ok == bool(reach >> dst & 1) or (not q.ok and g.labels[g.pose_face[dst]] & occ)
+            if q.ok:
+                walk = q.walk
+                assert walk[0] == g.pose_face[src] and walk[-1] == g.pose_face[dst]
+                assert all(b in g.neighbors[a] for a, b in itertools.pairwise(walk))
+                assert all(g.labels[f] & occ == 0 for f in walk)
+                assert q.touched & occ == 0
+            else:
+                assert q.blockers & ~occ == 0
+                assert not g.query(src, dst, q.blockers).ok  # blockers alone suffice
+                extra = int(rng.integers(0, 1 << n_p)) & ~(1 << src)
+                assert not g.query(src, dst, q.blockers | extra).ok
+
+
+def test_deadline_is_polled_while_building() -> None:
+    free, poses, r = random_poses(np.random.default_rng(3), 30, 0.2)
+    with pytest.raises(DeadlineExceeded):
+        RegionGraph.build(free, poses, r, deadline=Deadline.after(0.0))
+
+
+def test_empty_free_space_gives_an_empty_graph() -> None:
+    g = RegionGraph.build(Polygon(), np.array([[1.0, 1.0], [2.0, 2.0]]), 1.0)
+    assert g.n_faces == 0 and g.pose_face == [-1, -1]
+    assert not g.query(0, 1, 0).ok
+
+
+def test_face_polygons_tile_the_free_space() -> None:
+    free, poses, r = random_poses(np.random.default_rng(11), 12, 0.2)
+    g = RegionGraph.build(free, poses, r)
+    total = sum(g.face_polygon(f).area for f in range(g.n_faces))
+    assert total == pytest.approx(free.area, rel=1e-3)
