@@ -1,3 +1,62 @@
-"""`rearrange` sub-commands (render); filled in by its owner."""
+"""`rearrange render`: pictures of instances and plans (stills and animations).
 
-from rearrange.cli.app import app  # noqa: F401
+Exit codes: 0 success; 2 bad input (unreadable or invalid file, unknown format, an output
+suffix that is not .png/.svg/.pdf/.gif/.mp4, bad --fps/--duration), with one line on stderr.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from rearrange.cli.app import app, fail
+
+
+@app.command()
+def render(
+    file: Annotated[
+        Path, typer.Argument(help="A rearrangement-instance/1 or rearrangement-plan/1 file.")
+    ],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "--output", "-o", help="Picture to write: .png, .svg, .pdf (still), .gif, .mp4."
+        ),
+    ],
+    regions: Annotated[
+        bool, typer.Option("--regions", help="Draw the region graph underneath.")
+    ] = False,
+    fps: Annotated[int, typer.Option(help="Animation frames per second.")] = 20,
+    duration: Annotated[
+        float | None,
+        typer.Option(help="Animation length in seconds (default: a steady pace per path)."),
+    ] = None,
+    width: Annotated[
+        int | None, typer.Option(help="Picture width in pixels (800 still, 640 animated).")
+    ] = None,
+) -> None:
+    """Draw an instance or a plan; a plan to .gif/.mp4 is animated move by move."""
+    from rearrange.viz.render import RenderError, check_output, render_to_file
+    from rearrange.viz.source import load_source
+
+    try:
+        check_output(output)
+    except RenderError as err:
+        fail(str(err))
+    if fps < 1:
+        fail(f"--fps must be >= 1, got {fps}")
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        fail(f"--duration must be a positive number of seconds, got {duration:g}")
+    if width is not None and not 64 <= width <= 8000:
+        fail(f"--width must be between 64 and 8000 pixels, got {width}")
+    source = load_source(file)  # InstanceError -> one line, exit 2 (cli.main)
+    try:
+        render_to_file(source, output, regions=regions, fps=fps, duration=duration, width_px=width)
+    except RenderError as err:
+        fail(str(err))
+    except OSError as err:
+        fail(f"cannot write {output}: {err.strerror or err}")
+    print(f"wrote {output}")

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
+import shapely
 from matplotlib import colormaps
 from matplotlib.axes import Axes
 from matplotlib.cm import ScalarMappable
@@ -56,6 +57,31 @@ def depth_scale(max_depth: int, cmap: str | Colormap = style.REGION_CMAP) -> Sca
     return mappable
 
 
+def adjacency_polyline(
+    face_a: Any, face_b: Any, point_a: np.ndarray, point_b: np.ndarray
+) -> np.ndarray:
+    """A line from ``point_a`` to ``point_b`` through the middle of the faces' shared boundary.
+
+    Going through the shared arc keeps the drawn edge from cutting across walls or other
+    faces, as a straight line between two face points of non-convex faces would.
+    """
+    a = shapely.geometry.Polygon() if face_a is None else face_a
+    b = shapely.geometry.Polygon() if face_b is None else face_b
+    mid = None
+    if not a.is_empty and not b.is_empty:
+        x0, y0, x1, y1 = a.bounds
+        eps = 1e-6 * max(x1 - x0, y1 - y0, 1e-12)
+        shared = b.boundary.intersection(a.buffer(eps))
+        if not shared.is_empty and shared.length > 0:
+            if hasattr(shared, "geoms"):  # several pieces: take the longest
+                shared = max(shared.geoms, key=lambda g: g.length)
+            p = shared.interpolate(0.5, normalized=True)
+            mid = (p.x, p.y)
+    if mid is None:
+        return np.asarray([point_a, point_b], dtype=float)
+    return np.asarray([point_a, mid, point_b], dtype=float)
+
+
 def draw_regions(
     ax: Axes,
     graph: RegionGraphLike,
@@ -89,7 +115,13 @@ def draw_regions(
         art.faces.append(patch)
     pts = np.asarray([graph.face_point(f) for f in range(n)], dtype=float).reshape(-1, 2)
     if adjacency and n:
-        segs = [[pts[f], pts[g]] for f in range(n) for g in graph.neighbors[f] if f < int(g) < n]
+        polys = [graph.face_polygon(f) for f in range(n)]
+        segs = [
+            adjacency_polyline(polys[f], polys[g], pts[f], pts[g])
+            for f in range(n)
+            for g in graph.neighbors[f]
+            if f < int(g) < n
+        ]
         lc = LineCollection(
             segs,
             colors=style.ADJACENCY_EDGE,

@@ -157,15 +157,20 @@ def render_to_file(
                 "give a plan, or render the instance to .png, .svg or .pdf"
             )
         graph = region_graph_for(source) if regions else None
-        animate_plan(
-            source,  # type: ignore[arg-type]
-            out,
-            fps=fps,
-            duration=duration,
-            width_px=width_px or 640,
-            dpi=dpi,
-            graph=graph,
-        )
+        try:
+            animate_plan(
+                source,  # type: ignore[arg-type]
+                out,
+                fps=fps,
+                duration=duration,
+                width_px=width_px or 640,
+                dpi=dpi,
+                graph=graph,
+            )
+        except RenderError:
+            raise
+        except AnimationError as err:
+            raise RenderError(str(err)) from None
         return out
     fig = still_figure(source, regions=regions, width_px=width_px or 800, dpi=dpi)
     fig.savefig(out, dpi=dpi, metadata=_metadata(suffix))
