@@ -177,31 +177,58 @@ class RegionGraph:
             return Query(False, blockers=hit)
         if fs == fd:
             return Query(True, (fs,), labels[fs])
+        # bidirectional breadth-first search, always growing the smaller frontier: a pocket
+        # around either end is exhausted quickly, and successes meet half way
         neighbors = self.neighbors
-        parent = {fs: -1}
-        frontier = [fs]
-        blockers = 0
-        for f in frontier:
-            for g in neighbors[f]:
-                if g in parent:
-                    continue
-                hit = labels[g] & occupied
-                if hit:
-                    blockers |= hit
-                    parent[g] = -2
-                    continue
-                parent[g] = f
-                if g == fd:
-                    walk = [g]
-                    touched = labels[g]
-                    while f >= 0:
-                        walk.append(f)
-                        touched |= labels[f]
-                        f = parent[f]
-                    walk.reverse()
-                    return Query(True, tuple(walk), touched)
-                frontier.append(g)
-        return Query(False, blockers=blockers)
+        par_s = {fs: -1}
+        par_d = {fd: -1}
+        front_s = [fs]
+        front_d = [fd]
+        block_s = 0
+        block_d = 0
+        while front_s and front_d:
+            grow_s = len(front_s) <= len(front_d)
+            front, par, other = (front_s, par_s, par_d) if grow_s else (front_d, par_d, par_s)
+            new = []
+            blocked = 0
+            for f in front:
+                for g in neighbors[f]:
+                    if g in par:
+                        continue
+                    hit = labels[g] & occupied
+                    if hit:
+                        blocked |= hit
+                        par[g] = -2
+                        continue
+                    par[g] = f
+                    if g in other:
+                        return self._joined(g, par_s, par_d)
+                    new.append(g)
+            if grow_s:
+                front_s = new
+                block_s |= blocked
+            else:
+                front_d = new
+                block_d |= blocked
+        return Query(False, blockers=block_s if not front_s else block_d)
+
+    def _joined(self, meet: int, par_s: dict[int, int], par_d: dict[int, int]) -> Query:
+        """The walk through ``meet`` of a bidirectional search, and its interference set."""
+        labels = self.labels
+        walk = []
+        f = meet
+        while f >= 0:
+            walk.append(f)
+            f = par_s[f]
+        walk.reverse()
+        f = par_d[meet]
+        while f >= 0:
+            walk.append(f)
+            f = par_d[f]
+        touched = 0
+        for f in walk:
+            touched |= labels[f]
+        return Query(True, tuple(walk), touched)
 
     def find_walk(self, src: int, dst: int, occupied: int) -> tuple[int, ...] | None:
         """The faces of a walk from ``src`` to ``dst`` avoiding ``occupied``, or ``None``."""
