@@ -280,6 +280,8 @@ def _child_main(task: Task, conn: Any, log_path: str | None) -> None:
         os.close(fd)
     with contextlib.suppress(Exception):  # the parent's Ctrl-C is the parent's business
         signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    _watchdog(task.time_limit + task.grace + STARTUP_LIMIT)
     vm_base, vm_limit = _limit_memory(task.memory_limit)
     try:
         row = _child_run(task, conn, vm_base, vm_limit)
@@ -340,6 +342,26 @@ def _child_run(task: Task, conn: Any, vm_base: int | None, vm_limit: int | None)
     if out.get("time") is None:
         out["time"] = wall
     return out
+
+
+def _die_with_parent() -> None:
+    """Linux: the run dies with the process that forked it (no orphaned runs)."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
+def _watchdog(seconds: float) -> None:
+    """A last resort should the supervisor be gone: end the process after ``seconds``."""
+
+    def bite() -> None:
+        time.sleep(seconds)
+        os._exit(124)
+
+    threading.Thread(target=bite, daemon=True, name="bench-watchdog").start()
 
 
 def _build_instance(spec: dict[str, Any]) -> Any:
