@@ -47,7 +47,7 @@ import shapely
 import shapely.affinity
 import shapely.ops
 from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
@@ -811,6 +811,10 @@ class _Builder:
         lens = np.fromiter((len(cs) for cs in near_c), np.int64, len(near_c))
         pc_o = np.repeat(np.arange(len(pts)), lens)
         pc_c = np.fromiter((c for cs in near_c for c in cs), np.int64, int(lens.sum()))
+        # only circles that the leftward ray can meet: |dy| < R and reaching left of x0
+        cc = self.centers[pc_c]
+        live = (np.abs(cc[:, 1] - pts[pc_o, 1]) < R) & (cc[:, 0] - R < pts[pc_o, 0])
+        pc_o, pc_c = pc_o[live], pc_c[live]
         n_arcs = counts[pc_c]
         total = int(n_arcs.sum())
         offs = np.repeat(np.cumsum(n_arcs) - n_arcs, n_arcs)
@@ -844,54 +848,66 @@ class _Builder:
     def _labels_and_adjacency(
         self, pose_face: list[int]
     ) -> tuple[list[int], list[tuple[int, ...]]]:
+        """Adjacency through shared arcs; labels propagated across arcs from exact seeds.
+
+        Crossing an arc of circle ``c`` from outside to inside adds ``c``'s poses to the
+        label.  Each connected part of the face graph is seeded with the exact circle test
+        at a pose centre lying in it (robust: pose centres are far from circles).
+        """
         nf = self.n_faces
+        if nf == 0:
+            return [], []
         arcs = np.flatnonzero(self.e_circle >= 0)
         f_in = self.he_final[2 * arcs]  # left of the CCW half-edge: inside the circle
         f_out = self.he_final[2 * arcs + 1]
         ok = (f_in >= 0) & (f_out >= 0) & (f_in != f_out)
         f_in, f_out, circ = f_in[ok], f_out[ok], self.e_circle[arcs[ok]]
-        # unique adjacencies
         key = np.minimum(f_in, f_out) * nf + np.maximum(f_in, f_out)
         _, first = np.unique(key, return_index=True)
         fa, fb, fc = f_in[first], f_out[first], circ[first]
-        nbr: list[list[int]] = [[] for _ in range(nf)]
-        # propagation lists: (neighbour, circle, +1 entering the circle / -1 leaving it)
-        prop: list[list[tuple[int, int, int]]] = [[] for _ in range(nf)]
-        for a, b, c in zip(fa.tolist(), fb.tolist(), fc.tolist(), strict=True):
-            nbr[a].append(b)
-            nbr[b].append(a)
-            prop[b].append((a, c, 1))
-            prop[a].append((b, c, -1))
+        # directed copies: (outside -> inside) enters circle c, (inside -> outside) leaves it
+        src = np.concatenate([fb, fa])
+        dst = np.concatenate([fa, fb])
+        enter = np.concatenate([np.ones(len(fa), bool), np.zeros(len(fa), bool)])
+        dcirc = np.concatenate([fc, fc])
+        order = np.lexsort((dst, src))
+        src, dst, enter, dcirc = src[order], dst[order], enter[order], dcirc[order]
+        indptr = np.r_[0, np.cumsum(np.bincount(src, minlength=nf))].tolist()
+        dst_list = dst.tolist()
+        neighbors = [tuple(dst_list[indptr[i] : indptr[i + 1]]) for i in range(nf)]
         self.deadline.check()
-        labels = [-1] * nf
-        masks = self.circle_mask
-        seeds: list[tuple[int, int]] = []
+        graph = coo_matrix((np.ones(len(src)), (src, dst)), shape=(nf, nf)).tocsr()
+        n_parts, part = connected_components(graph, directed=False)
+        seed_of_part = np.full(n_parts, -1, np.int64)
+        seed_pose = np.full(n_parts, -1, np.int64)
         for p, f in enumerate(pose_face):
-            if f >= 0 and labels[f] < 0:
-                labels[f] = self._exact_label(self.poses[p])
-                seeds.append((f, labels[f]))
-                self._propagate(f, labels, prop, masks)
-        for f in range(nf):  # faces in free-space components holding no pose
-            if labels[f] < 0:
-                labels[f] = self._exact_label(np.asarray(_face_polygon_raw(self, f)))
-                self._propagate(f, labels, prop, masks)
-        return labels, [tuple(x) for x in nbr]
-
-    def _propagate(
-        self,
-        seed: int,
-        labels: list[int],
-        prop: list[list[tuple[int, int, int]]],
-        masks: list[int],
-    ) -> None:
-        stack = [seed]
-        while stack:
-            f = stack.pop()
-            lf = labels[f]
-            for g, c, sign in prop[f]:
-                if labels[g] < 0:
-                    labels[g] = (lf | masks[c]) if sign > 0 else (lf & ~masks[c])
-                    stack.append(g)
+            if f >= 0 and seed_of_part[part[f]] < 0:
+                seed_of_part[part[f]] = f
+                seed_pose[part[f]] = p
+        labels = [0] * nf
+        masks = self.circle_mask
+        dkey = src * nf + dst
+        for k in range(n_parts):
+            seed = int(seed_of_part[k])
+            if seed < 0:
+                seed = int(np.flatnonzero(part == k)[0])
+                point = np.asarray(_face_polygon_raw(self, seed))
+            else:
+                point = self.poses[seed_pose[k]]
+            labels[seed] = self._exact_label(point)
+            nodes, pred = breadth_first_order(graph, seed, directed=False)
+            nodes = nodes[1:]
+            parents = pred[nodes]
+            idx = np.searchsorted(dkey, parents * nf + nodes)
+            for f, par, c, ent in zip(
+                nodes.tolist(),
+                parents.tolist(),
+                dcirc[idx].tolist(),
+                enter[idx].tolist(),
+                strict=True,
+            ):
+                labels[f] = (labels[par] | masks[c]) if ent else (labels[par] & ~masks[c])
+        return labels, neighbors
 
     def _exact_label(self, point: np.ndarray) -> int:
         p = np.asarray(point, dtype=float).reshape(2)
