@@ -1,34 +1,48 @@
 """The informed non-monotone search (the paper's Algorithm 3) over super nodes.
 
-The search grows a tree of arrangements rooted at the start.  A *perturbation* ``P(o, b)``
-parks disc ``o`` on buffer ``b``; the arrangement it produces roots a *super node*, the
-arrangements reachable from it by monotone moves.  Expanding a super node means calling the
-local planner EDFS_DP (:class:`~rearrange.planners.edfs_dp.RoutedSearch`) from its root with
-one more perturbation: it finds, completely, any plan from the root in which that disc visits
-that buffer once and every other disc goes straight to its goal.  As the paper argues,
-launching from the root covers every member of the super node.
+A *perturbation* ``P(o, b)`` parks disc ``o`` on buffer ``b``.  The arrangement it produces
+roots a *super node*: every arrangement reachable from it by monotone moves.  Expanding a
+super node calls the local planner EDFS_DP (:class:`~rearrange.planners.edfs_dp.RoutedSearch`)
+from its root with one more perturbation; EDFS_DP decides completely whether a plan exists in
+which that disc visits that buffer once (at whatever moment suits) and every other disc goes
+straight to its goal.  As the paper argues, launching from the root covers every member of the
+super node, so only roots are expanded.
 
-Choices, following the paper's sections on arrangement, object and buffer selection:
+Super nodes as pending routes
+-----------------------------
+A super node is stored as its root arrangement (the start) plus the perturbations made so far,
+kept as *pending routes* of the local planner (``{o: (b,)}``) rather than executed at one fixed
+moment.  The root arrangement the paper draws (disc ``o`` just parked on ``b``) is then every
+arrangement in which ``o`` has reached ``b``, whenever that happens: a search from the pending
+routes explores everything a search from any one such perturbation node would, and more (it
+also finds plans that must move other discs before ``o`` can be parked).  Each failed call
+with ``P(o, b)`` creates the super node with that perturbation added.
 
-* **Which super node.** Fewest perturbations first, then most discs at their goals (counted
-  after greedily moving every disc that can go straight to its goal: how close the super
-  node comes to the goal).  Per super node the perturbations it can make *now* (``tier 0``)
-  come before the ones that need other discs to move first (``tier 1``); with
-  ``exhaust_level`` (the default) every choice of a level is tried before the next level, so
-  the first plan found uses the fewest buffers the search space allows.
-* **Which object.** Decreasing inner + outer dependency degree
-  (:func:`~rearrange.planners.buffers.rank_objects`).
-* **Which buffer.** The paper's ranking (:meth:`~rearrange.planners.buffers.BufferTable.rank`):
-  clean reachable candidate buffers, starts of discs at goal, free goals; tier 1 holds the
-  other candidate poses (occupied now, reachable later).
-* **Fallback.** When every queued choice has been tried, a random arrangement reachable from a
-  random tree node joins the tree (the paper's ``RandomNode``), keeping the search going; the
-  search reports ``infeasible`` only when that finds nothing new either.
+Choices (the paper's sections on arrangement, object and buffer selection)
+--------------------------------------------------------------------------
+* **Which super node.** Fewest perturbations first; among equals, the one whose greedy
+  execution (every disc moved towards its next route pose while it can go) brings most discs to
+  their goals, "more similar to the goal arrangement".  With ``exhaust_level`` (default) every
+  choice of a level is tried before any super node of the next level, so the first plan found
+  uses the fewest buffers this search space allows.
+* **Which object.** Discs on a dependency cycle (their goals and current poses block each
+  other in a ring: one of them must be perturbed) first, then by decreasing inner + outer
+  dependency degree (:func:`~rearrange.planners.buffers.rank_objects`).
+* **Which buffer.** The paper's ranking (:meth:`~rearrange.planners.buffers.BufferTable.rank`),
+  reachable ones only: clean candidate buffers, starts of discs at goal, free goals, judged at
+  the root and at its greedy execution (where more starts and goals are free).  A choice's
+  rank is the sum of its object's and its buffer's rank, so the best buffers of several
+  objects come before the poor buffers of the first one.
+* **Fallback.** Every other candidate pose of every disc (occupied now, free later) comes
+  after the informed choices of the same level, in a seeded random order: the paper's random
+  expansion, which keeps the search exhaustive.  ``infeasible`` is reported only when every
+  super node up to ``max_perturbations`` has been expanded with every choice.
 
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
-so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` it keeps searching
-for plans with fewer perturbations after the first one, until the space is exhausted or time
-runs out, and lists each improvement in ``stats["improvements"]``.
+so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` the search goes on
+after the first plan while a plan with fewer transfers is possible and time remains, and lists
+every improvement in ``stats["improvements"]``; time running out then gives ``timeout`` with the
+best plan attached.
 """
 
 from __future__ import annotations
@@ -42,105 +56,60 @@ import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.buffers import rank_objects
+from rearrange.planners.buffers import BufferTable, rank_objects
 from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
 
 if TYPE_CHECKING:
     from rearrange.problem import Problem
 
 Arrangement = tuple[int, ...]
-_SCAN = 2000  # reached states scanned for later perturbation points per failed search
+RouteKey = tuple[tuple[int, tuple[int, ...]], ...]  # sorted (object, buffer poses) pairs
 
 
-@dataclass
-class TreeNode:
-    """An arrangement in the search tree: how it was reached and its super node."""
-
-    positions: Arrangement
-    parent: Arrangement | None
-    moves: tuple[Move, ...]  # from the parent to here
-    depth: int  # transfers from the start
-    perturbations: int  # perturbations on the way from the start
-    root: Arrangement  # the root of its super node
+def route_dict(key: RouteKey) -> dict[int, tuple[int, ...]]:
+    return dict(key)
 
 
-class SearchTree:
-    """Arrangements reached so far, each with a parent pointer (a tree rooted at the start)."""
-
-    def __init__(self, start: Arrangement) -> None:
-        self.start = start
-        self.nodes: dict[Arrangement, TreeNode] = {start: TreeNode(start, None, (), 0, 0, start)}
-        self.order: list[Arrangement] = [start]  # insertion order, for seeded random picks
-
-    def __contains__(self, key: Arrangement) -> bool:
-        return key in self.nodes
-
-    def __len__(self) -> int:
-        return len(self.nodes)
-
-    def add(
-        self, parent: Arrangement, moves: list[Move], perturbation: bool, root: Arrangement | None
-    ) -> Arrangement | None:
-        """Add the arrangement ``moves`` lead to from ``parent``; ``None`` if already known.
-
-        With ``perturbation`` it counts one more perturbation and roots a new super node;
-        otherwise it joins ``root``'s super node (the parent's when ``root`` is ``None``).
-        """
-        base = self.nodes[parent]
-        pos = list(parent)
-        for m in moves:
-            pos[m.obj] = m.dst
-        key = tuple(pos)
-        if key in self.nodes:
-            return None
-        node = TreeNode(
-            key,
-            parent,
-            tuple(moves),
-            base.depth + len(moves),
-            base.perturbations + (1 if perturbation else 0),
-            key if perturbation else (root or base.root),
-        )
-        self.nodes[key] = node
-        self.order.append(key)
-        return key
-
-    def moves_to(self, key: Arrangement) -> list[Move]:
-        """The moves from the start to ``key``."""
-        chunks = []
-        node = self.nodes[key]
-        while node.parent is not None:
-            chunks.append(node.moves)
-            node = self.nodes[node.parent]
-        return [m for chunk in reversed(chunks) for m in chunk]
+def add_visit(key: RouteKey, obj: int, pose: int) -> RouteKey:
+    """The routes ``key`` with one more buffer visit ``pose`` appended to ``obj``'s route."""
+    routes = dict(key)
+    routes[obj] = (*routes.get(obj, ()), pose)
+    return tuple(sorted(routes.items()))
 
 
-def greedy_advance(search: RoutedSearch, positions: Arrangement) -> list[Move]:
-    """Move discs straight to their goals while any can go; the moves made (maybe none).
+def greedy_execution(
+    search: RoutedSearch, root: Arrangement, routes: dict[int, tuple[int, ...]]
+) -> Arrangement:
+    """Move discs to their next route pose (buffer, then goal) while any can go.
 
-    A cheap member of the super node with many discs at goal: used to rank super nodes and to
-    find buffers that free up once those discs have moved.
+    A cheap member of the super node: how close it gets to the goal ranks super nodes, and the
+    starts and goals it frees are buffer candidates.  Path queries go through the core's caches.
     """
     n = search.n
-    pos = list(positions)
+    pos = list(root)
+    todo = [[*routes.get(o, ()), n + o] for o in range(n)]
+    for o in range(n):
+        while todo[o] and todo[o][0] == pos[o]:
+            todo[o].pop(0)
     occ = 0
     for p in pos:
         occ |= 1 << p
-    moves: list[Move] = []
+    clear = search.core.clear
     progress = True
     while progress:
         progress = False
         for o in range(n):
-            a, b = pos[o], n + o
-            if a == b:
+            if not todo[o]:
                 continue
-            hit = search.core.clear(a, b, occ & ~(1 << a))
-            if hit is not None:
-                moves.append(Move(o, a, b, hit[1]))
+            a, b = pos[o], todo[o][0]
+            if (occ >> b) & 1:
+                continue
+            if clear(a, b, occ & ~(1 << a)) is not None:
                 occ = (occ & ~(1 << a)) | (1 << b)
                 pos[o] = b
+                todo[o].pop(0)
                 progress = True
-    return moves
+    return tuple(pos)
 
 
 def at_goal(positions: Arrangement, n: int) -> int:
@@ -148,31 +117,112 @@ def at_goal(positions: Arrangement, n: int) -> int:
     return sum(1 for i, p in enumerate(positions) if p == n + i)
 
 
+def cycle_objects(table: BufferTable, positions: Arrangement) -> int:
+    """Mask of the discs on a dependency cycle among the discs not at goal.
+
+    Disc ``j`` depends on ``i`` when ``i``'s current pose overlaps ``j``'s goal (``i`` must
+    leave first).  A disc on a cycle of these dependencies cannot go straight to its goal in
+    any plan without some disc of the cycle being parked elsewhere first.
+    """
+    n = table.n
+    todo = [i for i in range(n) if positions[i] != n + i]
+    where = {positions[i]: i for i in todo}
+    succ: dict[int, list[int]] = {}
+    for j in todo:
+        succ[j] = [where[p] for p in _bits(table.overlap[n + j]) if p in where and where[p] != j]
+    # Tarjan's strongly connected components (iterative)
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    stack: list[int] = []
+    on: set[int] = set()
+    out = 0
+    counter = 0
+    for v0 in todo:
+        if v0 in index:
+            continue
+        work = [(v0, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter
+                counter += 1
+                stack.append(v)
+                on.add(v)
+            if i < len(succ[v]):
+                work.append((v, i + 1))
+                w = succ[v][i]
+                if w not in index:
+                    work.append((w, 0))
+                elif w in on:
+                    low[v] = min(low[v], index[w])
+                continue
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on.discard(w)
+                    comp.append(w)
+                    if w == v:
+                        break
+                if len(comp) > 1:
+                    for w in comp:
+                        out |= 1 << w
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+    return out
+
+
+def _bits(mask: int) -> list[int]:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
+def ranked_objects(table: BufferTable, positions: Arrangement) -> list[int]:
+    """Discs not at goal: those on dependency cycles first, then by dependency degree."""
+    ring = cycle_objects(table, positions)
+    objs = rank_objects(table, positions)
+    return [o for o in objs if (ring >> o) & 1] + [o for o in objs if not (ring >> o) & 1]
+
+
+@dataclass
+class SuperNode:
+    """A super node: its root arrangement and the perturbations made on the way there."""
+
+    root: Arrangement
+    routes: RouteKey
+    level: int  # perturbations (buffer visits) so far
+    member: Arrangement  # its greedy execution
+
+
 @dataclass(order=True)
 class _Task:
     key: tuple[int, ...]
-    node: Arrangement = field(compare=False)
-    choices: list[tuple[int, int]] = field(compare=False)
-    via: tuple[Move, ...] = field(compare=False, default=())
+    node: SuperNode = field(compare=False)
+    tier: int = field(compare=False)
 
 
 @dataclass
 class InformedOptions:
     optimize: bool = False
     exhaust_level: bool = True
-    roots_per_search: int = 3
+    max_perturbations: int = 4
     pruning: bool = True
 
 
 class SuperNodeSearch:
-    """The engine behind ``informed`` (and, with random choices, ``supernode_rrt``).
+    """The engine of ``informed``: super nodes in a priority queue, EDFS_DP to expand them.
 
     Parameters
     ----------
     search
-        The EDFS_DP local planner (one per problem; its caches are shared).
+        The EDFS_DP local planner (one per problem; its caches are shared by all calls).
     rng
-        Seeded generator for the random fallback.
+        Seeded generator for the random part of the choices.
     options
         :class:`InformedOptions`.
     """
@@ -185,173 +235,112 @@ class SuperNodeSearch:
         self.opts = options
         self.n = search.n
         self.table = search.table
-        self.tree = SearchTree(tuple(range(self.n)))
+        self.start: Arrangement = tuple(range(self.n))
         self.heap: list[_Task] = []
         self.seq = itertools.count()
+        self.seen: set[RouteKey] = set()
         self.best: list[Move] | None = None
-        self.best_perturbations = 1 << 30
         self.improvements: list[dict[str, Any]] = []
-        self.expanded = 0
-        self.fallbacks = 0
-        self.expanded_nodes: set[Arrangement] = set()
+        self.super_nodes = 0
+        self.expansions = 0
 
     # ------------------------------------------------------------------ queueing
-    def queue(self, key: Arrangement) -> None:
-        """Queue the perturbations of the super node rooted at ``key`` (two tiers)."""
-        node = self.tree.nodes[key]
-        self.expanded_nodes.add(key)
-        ahead = greedy_advance(self.search, key)
-        member = list(key)
-        for m in ahead:
-            member[m.obj] = m.dst
-        goals = at_goal(tuple(member), self.n)
-        now: list[tuple[int, int]] = []
-        later_reachable: list[tuple[int, int]] = []
-        rest: list[tuple[int, int]] = []
-        seen: set[tuple[int, int]] = set()
-        for o in rank_objects(self.table, key):
-            for b in self.table.rank(key, o, reachable_only=True):
-                now.append((o, b))
-                seen.add((o, b))
-        if ahead:
-            for o in rank_objects(self.table, tuple(member)):
-                if member[o] != key[o]:
-                    continue  # it reached its goal in the member
-                for b in self.table.rank(tuple(member), o, reachable_only=True):
-                    if (o, b) not in seen:
-                        later_reachable.append((o, b))
-                        seen.add((o, b))
-        for o in rank_objects(self.table, key):
-            for b in self.table.rank(key, o, reachable_only=False):
-                if (o, b) not in seen:
-                    rest.append((o, b))
-                    seen.add((o, b))
-        p = node.perturbations
-        tier1 = p if self.opts.exhaust_level else p + 1
+    def queue(self, root: Arrangement, routes: RouteKey, level: int) -> None:
+        """Create the super node ``(root, routes)`` and queue its two tiers of choices."""
+        member = greedy_execution(self.search, root, route_dict(routes))
+        node = SuperNode(root, routes, level, member)
+        self.super_nodes += 1
+        goals = at_goal(member, self.n)
         seq = next(self.seq)
-        heapq.heappush(self.heap, _Task((p, 0, -goals, seq), key, now + later_reachable, ahead))
-        if rest:
-            heapq.heappush(self.heap, _Task((tier1, 1, -goals, seq), key, rest, ahead))
+        later = level if self.opts.exhaust_level else level + 1
+        heapq.heappush(self.heap, _Task((level, 0, -goals, seq), node, 0))
+        heapq.heappush(self.heap, _Task((later, 1, -goals, seq), node, 1))
+
+    def choices(self, task: _Task) -> list[tuple[int, int]]:
+        """The perturbations ``(o, b)`` of ``task``'s tier, best first.
+
+        Tier 0: the buffers each disc reaches at the root, by the paper's ranking, then those
+        it reaches in the greedy execution; ordered by object rank + buffer rank.  Tier 1:
+        every other candidate pose of every disc, in a seeded random order.
+        """
+        node = task.node
+        table = self.table
+        root, member = node.root, node.member
+        routes = route_dict(node.routes)
+        objs = ranked_objects(table, root)
+        informed: list[tuple[int, int, int, int]] = []
+        seen: set[tuple[int, int]] = set()
+        for i, o in enumerate(objs):
+            j = 0
+            for arr in (root, member) if member != root else (root,):
+                if arr[o] != root[o] or (o in routes and arr is root):
+                    continue  # o moved on in the member / its own route decides where it is
+                for b in table.rank(arr, o, reachable_only=True):
+                    if (o, b) not in seen:
+                        seen.add((o, b))
+                        informed.append((i + j, i, o, b))
+                        j += 1
+        informed.sort()
+        if task.tier == 0:
+            return [(o, b) for _, _, o, b in informed]
+        rest = [
+            (o, b)
+            for o in range(self.n)
+            for b in table.rank(root, o, reachable_only=False)
+            if (o, b) not in seen and b != root[o]
+        ]
+        order = self.rng.permutation(len(rest))
+        return [rest[k] for k in order]
 
     # ------------------------------------------------------------------ expansion
-    def record(self, node: TreeNode, moves: list[Move], elapsed: float) -> None:
-        """Keep a solution if it is better than the best so far."""
-        full = self.tree.moves_to(node.positions) + list(moves)
-        perturbations = transfers_and_buffers(full, self.n)[1]
-        if self.best is None or len(full) < len(self.best):
-            self.best = full
-            self.best_perturbations = perturbations
-            transfers, buffers = transfers_and_buffers(full, self.n)
+    def record(self, moves: list[Move], elapsed: float) -> None:
+        """Keep a plan if it has fewer transfers than the best so far."""
+        if self.best is None or len(moves) < len(self.best):
+            self.best = list(moves)
+            transfers, buffers = transfers_and_buffers(moves, self.n)
             self.improvements.append(
                 {"seconds": round(elapsed, 6), "transfers": transfers, "buffers_used": buffers}
             )
 
-    def add_perturbation_nodes(self, node: TreeNode, o: int, b: int, res: Any, via) -> None:
-        """Roots of new super nodes from a failed EDFS_DP call with ``P(o, b)``."""
-        key = node.positions
-        added = 0
-        occ = self.table.occupied(key, o)
-        hit = self.search.core.clear(key[o], b, occ) if self.table.is_free(b, occ) else None
-        if hit is not None:
-            child = self.tree.add(key, [Move(o, key[o], b, hit[1])], True, None)
-            if child is not None:
-                self.queue(child)
-                added += 1
-        elif via:
-            # b frees up once the greedy member is reached: perturb there
-            member = list(key)
-            for m in via:
-                member[m.obj] = m.dst
-            occ = self.table.occupied(member, o)
-            if member[o] == key[o] and self.table.is_free(b, occ):
-                hit = self.search.core.clear(member[o], b, occ)
-                if hit is not None:
-                    mkey = self.tree.add(key, list(via), False, None) or tuple(member)
-                    if mkey in self.tree:
-                        child = self.tree.add(mkey, [Move(o, member[o], b, hit[1])], True, None)
-                        if child is not None:
-                            self.queue(child)
-                            added += 1
-        if added >= self.opts.roots_per_search or len(res) <= 1:
-            return
-        # arrangements the search reached with o on b: later perturbation points
-        found = []
-        for state in res.states()[:_SCAN]:
-            arr = res.arrangement(state)
-            if arr[o] == b:
-                found.append((at_goal(arr, self.n), state))
-        found.sort(key=lambda t: -t[0])
-        for _, state in found[: self.opts.roots_per_search - added]:
-            moves = res.moves_to(state)
-            child = self.tree.add(key, moves, True, None)
-            if child is not None:
-                self.queue(child)
-
-    def fallback(self, deadline: Deadline) -> bool:
-        """Add a random arrangement reachable from a random tree node; ``False`` if none."""
-        order = self.tree.order
-        for _ in range(8):
-            deadline.check()
-            key = order[int(self.rng.integers(len(order)))]
-            res = self.search.core.search(
-                key, None, deadline=deadline, max_nodes=256, pruning=False
-            )
-            if res.status == "timeout":
-                raise DeadlineExceeded
-            states = [s for s in res.states() if res.arrangement(s) not in self.tree]
-            if not states:
-                continue
-            state = states[int(self.rng.integers(len(states)))]
-            child = self.tree.add(key, res.moves_to(state), False, None)
-            if child is not None:
-                self.fallbacks += 1
-                self.queue(child)
-                return True
-        # no luck at random: try every unexpanded-looking node in order (exhaustive)
-        for key in order:
-            deadline.check()
-            res = self.search.core.search(key, None, deadline=deadline, pruning=False)
-            if res.status == "timeout":
-                raise DeadlineExceeded
-            for s in res.states():
-                arr = res.arrangement(s)
-                if arr not in self.tree:
-                    child = self.tree.add(key, res.moves_to(s), False, None)
-                    if child is not None:
-                        self.fallbacks += 1
-                        self.queue(child)
-                        return True
-        return False
+    def bound(self) -> int:
+        """Perturbation levels still worth expanding (fewer than the best plan's)."""
+        cap = int(self.opts.max_perturbations)
+        if self.best is not None:
+            cap = min(cap, transfers_and_buffers(self.best, self.n)[1] - 1)
+        return cap
 
     def run(self, deadline: Deadline) -> bool:
-        """Search until solved (or, with ``optimize``, until no improvement is possible).
+        """Search until solved (with ``optimize``: until nothing better is possible).
 
-        Returns ``True`` when the search space was exhausted.  Raises ``DeadlineExceeded``.
+        Returns ``True`` when the search space was exhausted; raises ``DeadlineExceeded``.
         """
-        start = self.tree.start
-        res = self.search.run(start, None, deadline)
+        res = self.search.run(self.start, None, deadline)
         if res.solved:
-            self.record(self.tree.nodes[start], list(res.moves or []), deadline.elapsed())
+            self.record(list(res.moves or []), deadline.elapsed())
             return True
-        self.queue(start)
-        while True:
-            while self.heap:
-                task = heapq.heappop(self.heap)
-                node = self.tree.nodes[task.node]
-                if node.perturbations + 1 >= self.best_perturbations:
-                    continue  # cannot beat the best plan
-                self.expanded += 1
-                for o, b in task.choices:
-                    deadline.check()
-                    res = self.search.run(node.positions, {o: (b,)}, deadline)
-                    if res.solved:
-                        self.record(node, list(res.moves or []), deadline.elapsed())
-                        if not self.opts.optimize:
-                            return False
-                        break  # other choices here give the same count
-                    self.add_perturbation_nodes(node, o, b, res, task.via)
-            if self.best is not None or not self.fallback(deadline):
-                return True
+        self.seen.add(())
+        self.queue(self.start, (), 0)
+        while self.heap:
+            task = heapq.heappop(self.heap)
+            node = task.node
+            if node.level >= self.bound():
+                continue
+            self.expansions += 1
+            for o, b in self.choices(task):
+                deadline.check()
+                routes = add_visit(node.routes, o, b)
+                if routes in self.seen:
+                    continue
+                self.seen.add(routes)
+                res = self.search.run(node.root, route_dict(routes), deadline)
+                if res.solved:
+                    self.record(list(res.moves or []), deadline.elapsed())
+                    if not self.opts.optimize:
+                        return False
+                    break  # every other choice here needs as many transfers
+                if node.level + 1 < self.bound():
+                    self.queue(node.root, routes, node.level + 1)
+        return True
 
 
 @register
@@ -364,17 +353,14 @@ class Informed(Planner):
         monotone_only=False,
         complete=False,
         optimal=False,
-        notes="fewest perturbations first over its candidate buffers; optimize=true keeps "
-        "improving until time runs out",
+        notes="fewest perturbations first over the candidate buffers (up to "
+        "max_perturbations); optimize=true keeps improving while time remains",
     )
     Options = InformedOptions
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         opts: InformedOptions = self.options
-        try:
-            search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
-        except DeadlineExceeded:
-            return PlannerResult(Status.TIMEOUT)
+        search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         timed_out = False
         try:
@@ -382,15 +368,18 @@ class Informed(Planner):
         except DeadlineExceeded:
             timed_out, exhausted = True, False
         stats = search.stats() | {
-            "tree_nodes": len(engine.tree),
-            "expansions": engine.expanded,
-            "fallbacks": engine.fallbacks,
+            "super_nodes": engine.super_nodes,
+            "expansions": engine.expansions,
             "improvements": engine.improvements,
+            "exhausted": exhausted,
         }
         if engine.best is None:
             if timed_out:
-                return PlannerResult(Status.TIMEOUT, stats=stats)
-            return PlannerResult(Status.INFEASIBLE, stats=stats, message="search space exhausted")
-        stats["exhausted"] = exhausted
+                return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
+            return PlannerResult(
+                Status.INFEASIBLE,
+                stats=stats,
+                message=f"no plan with at most {opts.max_perturbations} perturbations",
+            )
         status = Status.TIMEOUT if timed_out else Status.SOLVED
         return PlannerResult(status, moves=engine.best, stats=stats)
