@@ -115,7 +115,8 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
 
     Without ``duration`` a path as long as the workspace's size takes
     ``SECONDS_PER_WORKSPACE`` seconds; with it the whole animation (holds included) lasts
-    ``duration`` seconds (rounded to whole frames, at least one frame per move).
+    ``duration`` seconds: ``round(duration * fps)`` frames, unless that leaves fewer than
+    one frame per move and one per hold.
     """
     if isinstance(fps, bool) or not isinstance(fps, int | np.integer) or fps < 1:
         raise AnimationError(f"fps must be a whole number >= 1, got {fps!r}")
@@ -124,14 +125,12 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
     fps = int(fps)
     lengths = [path_length(path_points(m)) for m in plan.moves]
     if duration is None:
-        hold = HOLD_SECONDS
+        hold_frames = max(1, round(HOLD_SECONDS * fps))
         speed = plan.instance.size / SECONDS_PER_WORKSPACE
         motion_frames = [max(1, round(L / speed * fps)) for L in lengths]
     else:
-        hold = min(HOLD_SECONDS, 0.1 * duration)
-        motion = duration - 2 * hold
-        motion_frames = _allocate(lengths, round(motion * fps))
-    hold_frames = max(1, round(hold * fps))
+        hold_frames = max(1, round(min(HOLD_SECONDS, 0.1 * duration) * fps))
+        motion_frames = _allocate(lengths, round(duration * fps) - 2 * hold_frames)
     return Timeline(fps=fps, hold_frames=hold_frames, move_frames=tuple(motion_frames))
 
 
