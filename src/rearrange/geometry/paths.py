@@ -1,0 +1,584 @@
+"""Collision-free polylines for one move: a disc's centre from a start to a goal.
+
+The space a moving disc's centre may use is the instance's free space (the workspace eroded by
+``r``) minus the discs of radius ``2r`` around every other disc's centre.  :func:`find_path`
+approximates each such disc by a polygon that *contains* it (so any path outside the polygons
+is truly clear), triangulates what is left (GEOS constrained Delaunay), searches the triangle
+graph (Dijkstra in scipy) and pulls the string tight through the triangle channel (the funnel
+algorithm), so the result is short and stays inside the channel, hence valid.
+
+Speed comes from doing little work for the common case and more only when needed, in stages
+that each can only *remove* freedom (so a path found at any stage is valid):
+
+1. the straight segment, if an exact test shows it is clear;
+2. coarse containing 16-gons, only for the obstacles near a corridor around the straight line
+   (or around a ``guide`` polyline such as the region graph's walk);
+3. wider corridors;
+4. the whole free space with *refined* polygons: wherever a circle comes within ``0.08 * 2r``
+   of another circle or of a wall, its polygon uses the fine resolution of 64 segments per
+   quarter circle (vertex radius ``2r / cos(pi / 256)``, overshoot ``7.6e-5 * 2r``); far from
+   everything else the coarse overshoot cannot close a passage.  Only this last stage may
+   answer "no path".
+
+Start and goal may touch obstacles (discs exactly ``2r`` apart) or walls: every polygon that
+could contain the start or goal gets a tangent edge exactly in their direction, so the point
+lies outside it (or on its edge), and points are located in the triangulation with a small
+tolerance.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import shapely
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from rearrange.instance import Instance, RectangleWorkspace
+
+Point = tuple[float, float]
+
+#: Fine resolution: tangent directions per quarter circle (the region graph uses the same).
+QUARTER_SEGMENTS = 64
+#: Number of fine tangent directions around a circle.
+FINE = 4 * QUARTER_SEGMENTS
+#: Coarse polygons keep every ``COARSE_STEP``-th fine direction (16-gons, overshoot 1.96 %).
+COARSE_STEP = 16
+#: A circle is refined where it comes within ``NEAR * 2r`` of another circle or a wall.
+NEAR = 0.08
+#: Corridor half-widths tried before the whole free space, in units of ``2r``.
+CORRIDORS = (1.0, 3.0)
+#: Half-sizes of the boxes around each endpoint tested for a closed pocket, in units of ``2r``.
+POCKETS = (1.5, 4.0)
+#: Relative tolerance (times the instance size) of point location and exact self-checks.
+_REL_EPS = 1e-11
+
+
+def find_path(
+    instance: Instance,
+    start_xy: Sequence[float],
+    goal_xy: Sequence[float],
+    obstacles: np.ndarray | Sequence[Sequence[float]],
+    guide: Sequence[Sequence[float]] | np.ndarray | None = None,
+) -> list[Point] | None:
+    """A collision-free polyline for a disc's centre from ``start_xy`` to ``goal_xy``.
+
+    Parameters
+    ----------
+    instance
+        The instance (its free space and radius).
+    start_xy, goal_xy
+        The moving disc's current and new centre.
+    obstacles
+        ``(k, 2)`` centres of the other discs, which stay where they are during the move.
+    guide
+        Optional polyline the route probably follows (e.g. points of the region graph's face
+        walk); it only decides which corridor is tried first, never validity.
+
+    Returns
+    -------
+    list of (x, y) or None
+        The polyline (first point exactly ``start_xy``, last exactly ``goal_xy``; at least two
+        points), whose every segment keeps distance ``>= 2r`` from every obstacle centre and
+        stays in the free space; ``None`` when the goal is not reachable (or the start or
+        goal collides).
+
+    Examples
+    --------
+    >>> from rearrange.instance import Instance
+    >>> inst = Instance.model_validate({"workspace": {"width": 10, "height": 4},
+    ...     "radius": 1, "starts": [[1, 1]], "goals": [[9, 1]]})
+    >>> find_path(inst, (1, 1), (9, 1), [[5, 2.5]]) is None  # the other disc blocks the room
+    True
+    >>> find_path(inst, (1, 1), (9, 1), [])  # nothing in the way
+    [(1.0, 1.0), (9.0, 1.0)]
+    """
+    ctx = _Context(instance, start_xy, goal_xy, obstacles)
+    return ctx.solve(guide)
+
+
+class _Context:
+    """The data of one path query and the stages that answer it."""
+
+    def __init__(
+        self,
+        instance: Instance,
+        start_xy: Sequence[float],
+        goal_xy: Sequence[float],
+        obstacles: np.ndarray | Sequence[Sequence[float]],
+    ) -> None:
+        self.instance = instance
+        self.r = float(instance.radius)
+        self.R = 2.0 * self.r
+        self.s = _as_point(start_xy, "start_xy")
+        self.g = _as_point(goal_xy, "goal_xy")
+        obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
+        if not np.all(np.isfinite(obs)):
+            raise ValueError("obstacles must be finite (x, y) centres")
+        self.obstacles = obs
+        self.eps = _REL_EPS * max(instance.size, self.R)
+        self.free_space = instance.free_space
+        self.rectangle = isinstance(instance.workspace, RectangleWorkspace)
+        # endpoints this close to a piece of the space are joined to it by a checked segment
+        self.snap = max(1e-3 * self.r, 10 * self.eps)
+
+    # ------------------------------------------------------------------ driver
+    def solve(self, guide: Sequence[Sequence[float]] | np.ndarray | None) -> list[Point] | None:
+        s, g = self.s, self.g
+        slack = self._endpoint_slack()
+        if slack is None:
+            return None
+        self.slack = slack
+        if math.dist(s, g) <= self.eps:
+            return [s, g]
+        if self._segments_clear(np.array([s, g])):
+            return [s, g]
+        line = np.array([s, g]) if guide is None else _guide_line(s, g, guide)
+        reach = self.R / math.cos(math.pi / (FINE / COARSE_STEP))  # largest vertex radius
+        obs = self.obstacles
+        near_line = (
+            _point_segment_distances(obs, line[:-1], line[1:]).min(axis=0)
+            if len(obs)
+            else np.empty(0)
+        )
+        for width in CORRIDORS:
+            half = width * self.R
+            corridor = shapely.buffer(shapely.linestrings(line), half, quad_segs=2)
+            sel = np.flatnonzero(near_line < half + reach)
+            path, closed = self._stage(corridor, sel, refined=False)
+            if path is not None:
+                return path
+            if closed:  # a wider corridor cannot help; only finer polygons can
+                break
+        for width in POCKETS:  # is one endpoint shut in a small pocket?
+            half = width * self.R
+            for p in (s, g):
+                box = shapely.box(p[0] - half, p[1] - half, p[0] + half, p[1] + half)
+                cheb = np.abs(obs - np.asarray(p)).max(axis=1) if len(obs) else np.empty(0)
+                sel = np.flatnonzero(cheb < half + reach)
+                path, closed = self._stage(box, sel, refined=True)
+                if path is not None:
+                    return path
+                if closed:
+                    return None
+        return self._stage(None, np.arange(len(obs)), refined=True)[0]
+
+    def _endpoint_slack(self) -> float | None:
+        """How far start and goal already fall short of exact clearance (``None``: collide).
+
+        Instances are validated with a tolerance, so an endpoint may sit a hair closer than
+        ``2r`` to an obstacle; the path may be that close too, but no closer.
+        """
+        tol = self.instance.tolerance
+        pts = np.array([self.s, self.g])
+        short = 0.0
+        if len(self.obstacles):
+            d = np.sqrt(((pts[:, None, :] - self.obstacles[None]) ** 2).sum(axis=2)).min()
+            short = max(short, self.R - float(d))
+        wall = self._wall_distance(pts)
+        short = max(short, self.r - float(wall.min()))
+        if short > tol:
+            return None
+        return max(short, 0.0) + self.eps
+
+    # ------------------------------------------------------------------ exact tests
+    def _wall_distance(self, pts: np.ndarray) -> np.ndarray:
+        """Signed distance of points to the workspace boundary (negative outside)."""
+        ws = self.instance.workspace_polygon
+        if self.rectangle:
+            x0, y0, x1, y1 = ws.bounds
+            return np.minimum.reduce(
+                [pts[:, 0] - x0, x1 - pts[:, 0], pts[:, 1] - y0, y1 - pts[:, 1]]
+            )
+        geoms = shapely.points(pts)
+        d = shapely.distance(ws.boundary, geoms)
+        return np.where(shapely.contains_xy(ws, pts[:, 0], pts[:, 1]), d, -d)
+
+    def _segments_clear(self, pts: np.ndarray) -> bool:
+        """Exact test of the polyline ``pts``: clearance ``>= 2r`` and ``>= r`` from walls."""
+        limit = self.R - self.slack
+        if len(self.obstacles):
+            d = _point_segment_distances(self.obstacles, pts[:-1], pts[1:])
+            if float(d.min()) < limit:
+                return False
+        ws = self.instance.workspace_polygon
+        if self.rectangle:  # convex: the vertices decide
+            return bool(self._wall_distance(pts).min() >= self.r - self.slack)
+        segs = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
+        if float(shapely.distance(ws.boundary, segs).min()) < self.r - self.slack:
+            return False
+        return bool(np.all(shapely.contains_xy(ws, pts[:, 0], pts[:, 1])))
+
+    # ------------------------------------------------------------------ one stage
+    def _stage(
+        self, window: shapely.Geometry | None, sel: np.ndarray, refined: bool
+    ) -> tuple[list[Point] | None, bool]:
+        """Route inside ``window`` (the whole free space if ``None``) around obstacles ``sel``.
+
+        Returns the path (or ``None``) and whether the answer is *closed*: an endpoint's piece
+        of this stage's space does not reach the window's edge and lacks the other endpoint,
+        so a larger window at the same resolution cannot help.
+        """
+        fs = self.free_space
+        if fs.is_empty or fs.area <= 0:
+            return None, True
+        space = fs if window is None else shapely.intersection(fs, window)
+        centres = self.obstacles[sel]
+        if len(centres) and not space.is_empty:
+            space = shapely.difference(space, shapely.union_all(self._polygons(centres, refined)))
+        parts = shapely.get_parts(space)
+        parts = parts[shapely.area(parts) > 0]
+        near_s = self._near_parts(parts, self.s)
+        near_g = self._near_parts(parts, self.g)
+        common = np.intersect1d(near_s, near_g)
+        if len(common) == 0:
+            if window is None:
+                return None, True
+            edge = shapely.get_exterior_ring(window)
+            closed = False
+            for p, near in ((self.s, near_s), (self.g, near_g)):
+                if shapely.contains_xy(window, *p) and not np.any(
+                    shapely.intersects(parts[near], edge)
+                ):
+                    closed = True
+            return None, closed
+        part = parts[common[0]]
+        mesh = _Mesh.build(part)
+        if mesh is None:
+            return None, False
+        path = mesh.route(self.s, self.g, self.eps * 10, part)
+        if path is None:
+            return None, False
+        if not self._segments_clear(np.asarray(path)):  # numerical safety net
+            return None, False
+        path[0], path[-1] = self.s, self.g
+        return path, False
+
+    def _near_parts(self, parts: np.ndarray, p: Point) -> np.ndarray:
+        """Indices of the polygons within the snapping distance of ``p``."""
+        d = shapely.distance(parts, shapely.Point(p))
+        return np.flatnonzero(d <= self.snap)
+
+    # ------------------------------------------------------------------ polygons
+    def _polygons(self, centres: np.ndarray, refined: bool) -> np.ndarray:
+        """Containing polygons of the ``2r``-discs around ``centres``.
+
+        Coarse: every ``COARSE_STEP``-th fine tangent direction.  Refined: plus every fine
+        direction near another circle or a wall.  Always: a tangent exactly towards the start
+        and goal for every polygon that could contain them.
+        """
+        k = len(centres)
+        R = self.R
+        keep = np.zeros((k, FINE), dtype=bool)
+        keep[:, ::COARSE_STEP] = True
+        if refined:
+            keep |= self._refine_mask(centres)
+        rows, cols = np.nonzero(keep)
+        step = 2.0 * math.pi / FINE
+        angles = cols * step
+        # tangents towards the endpoints
+        reach = R / math.cos(math.pi / (FINE / COARSE_STEP))
+        extra_rows, extra_angles = [], []
+        for p in (self.s, self.g):
+            d = np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
+            for i in np.flatnonzero(d < reach * (1 + 1e-9)):
+                extra_rows.append(i)
+                extra_angles.append(
+                    math.atan2(p[1] - centres[i, 1], p[0] - centres[i, 0]) % (2 * math.pi)
+                )
+        if extra_rows:
+            rows = np.concatenate([rows, np.asarray(extra_rows)])
+            angles = np.concatenate([angles, np.asarray(extra_angles)])
+            order = np.lexsort((angles, rows))
+            rows, angles = rows[order], angles[order]
+        return self._polygons_from(centres, rows, angles)
+
+    def _polygons_from(
+        self, centres: np.ndarray, rows: np.ndarray, angles: np.ndarray
+    ) -> np.ndarray:
+        """Polygons from tangent angles sorted by (row, angle): one vertex between neighbours."""
+        n = len(rows)
+        first = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+        last = np.r_[first[1:], n] - 1
+        nxt = np.arange(1, n + 1)
+        nxt[last] = first
+        gap = angles[nxt] - angles
+        gap[last] += 2 * math.pi
+        dup = gap <= 1e-12  # a tangent given twice (an endpoint on a grid direction)
+        if dup.any():
+            return self._polygons_from(centres, rows[~dup], angles[~dup])
+        mid = angles + gap / 2
+        rad = self.R / np.cos(gap / 2)
+        xy = centres[rows] + rad[:, None] * np.stack([np.cos(mid), np.sin(mid)], axis=1)
+        return shapely.polygons(shapely.linearrings(xy, indices=rows))
+
+    def _refine_mask(self, centres: np.ndarray) -> np.ndarray:
+        """Fine directions of each circle that come within ``NEAR * 2r`` of something else."""
+        k = len(centres)
+        R = self.R
+        delta = NEAR * R
+        band_dirs: list[np.ndarray] = []  # direction phi of the other thing, per band
+        band_lo: list[np.ndarray] = []  # cos(psi) range of the band
+        band_hi: list[np.ndarray] = []
+        band_row: list[np.ndarray] = []
+        # circle-circle bands: points of circle i within delta of disc j, not deep inside it
+        diff = centres[None, :, :] - centres[:, None, :]
+        dist = np.hypot(diff[..., 0], diff[..., 1])
+        ii, jj = np.nonzero((dist < 2 * R + delta) & (dist > 0))
+        if len(ii):
+            d = dist[ii, jj]
+            band_row.append(ii)
+            band_dirs.append(np.arctan2(diff[ii, jj, 1], diff[ii, jj, 0]))
+            band_lo.append((R * R + d * d - (R + delta) ** 2) / (2 * R * d))
+            band_hi.append(d / (2 * R))  # beyond this, the point is covered by disc j
+        # wall bands
+        if self.rectangle:
+            x0, y0, x1, y1 = self.free_space.bounds
+            for h, phi in (
+                (centres[:, 0] - x0, math.pi),
+                (x1 - centres[:, 0], 0.0),
+                (centres[:, 1] - y0, -math.pi / 2),
+                (y1 - centres[:, 1], math.pi / 2),
+            ):
+                rows = np.flatnonzero(h < R + delta)
+                if len(rows):
+                    band_row.append(rows)
+                    band_dirs.append(np.full(len(rows), phi))
+                    band_lo.append((h[rows] - delta) / R)
+                    band_hi.append(h[rows] / R + 1e-9)
+        mask = np.zeros((k, FINE), dtype=bool)
+        if not self.rectangle:
+            # general free space: refine every circle that comes near its boundary entirely
+            near = shapely.distance(self.free_space.boundary, shapely.points(centres))
+            mask[near < R + delta] = True
+        if not band_row:
+            return mask
+        row = np.concatenate(band_row)
+        phi = np.concatenate(band_dirs)
+        lo = np.clip(np.concatenate(band_lo), -1.0, 1.0)
+        hi = np.clip(np.concatenate(band_hi), -1.0, 1.0)
+        good = lo < hi
+        row, phi, lo, hi = row[good], phi[good], lo[good], hi[good]
+        psi_near = np.arccos(hi)  # small angle: closest to phi
+        psi_far = np.arccos(lo)
+        step = 2.0 * math.pi / FINE
+        margin = 1.5 * step
+        # two intervals per band: phi + [psi_near, psi_far] and phi - [psi_far, psi_near]
+        starts = np.concatenate([phi + psi_near - margin, phi - psi_far - margin])
+        ends = np.concatenate([phi + psi_far + margin, phi - psi_near + margin])
+        rows2 = np.concatenate([row, row])
+        i0 = np.floor(starts / step).astype(np.int64)
+        i1 = np.ceil(ends / step).astype(np.int64)
+        length = np.minimum(i1 - i0 + 1, FINE)
+        i0 %= FINE
+        acc = np.zeros((k, 2 * FINE + 1), dtype=np.int32)
+        np.add.at(acc, (rows2, i0), 1)
+        np.add.at(acc, (rows2, i0 + length), -1)
+        cover = np.cumsum(acc, axis=1)
+        mask |= (cover[:, :FINE] + cover[:, FINE : 2 * FINE]) > 0
+        return mask
+
+
+class _Mesh:
+    """A triangulated free space: vertices, triangles, adjacency, and routing in it."""
+
+    def __init__(self, verts: np.ndarray, tris: np.ndarray) -> None:
+        self.verts = verts
+        self.tris = tris
+        a, b, c = verts[tris[:, 0]], verts[tris[:, 1]], verts[tris[:, 2]]
+        self.centroids = (a + b + c) / 3.0
+        # edges of every triangle; an edge shared by two triangles joins them
+        e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+        e.sort(axis=1)
+        owner = np.tile(np.arange(len(tris)), 3)
+        key = e[:, 0] * len(verts) + e[:, 1]
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        same = np.flatnonzero(ks[1:] == ks[:-1])
+        t1, t2 = owner[order[same]], owner[order[same + 1]]
+        ea = e[order[same]]
+        mid = (verts[ea[:, 0]] + verts[ea[:, 1]]) / 2.0
+        w = np.hypot(*(self.centroids[t1] - mid).T) + np.hypot(*(self.centroids[t2] - mid).T)
+        w += 1e-12 + 1e-9 * float(np.abs(verts).max(initial=1.0))  # no zero weights in csgraph
+        n = len(tris)
+        self.graph = csr_matrix((np.r_[w, w], (np.r_[t1, t2], np.r_[t2, t1])), shape=(n, n))
+        # edge-line data for point location: inward unit normals and offsets
+        pts = np.stack([a, b, c], axis=1)  # (T, 3, 2)
+        nxt = np.roll(pts, -1, axis=1)
+        ed = nxt - pts
+        length = np.hypot(ed[..., 0], ed[..., 1])
+        length[length == 0] = 1.0
+        area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (
+            c[:, 0] - a[:, 0]
+        )
+        sign = np.where(area2 >= 0, 1.0, -1.0)[:, None]
+        self.normals = (
+            sign[..., None] * np.stack([-ed[..., 1], ed[..., 0]], axis=2) / length[..., None]
+        )
+        self.offsets = np.einsum("tkj,tkj->tk", self.normals, pts)
+
+    @classmethod
+    def build(cls, space: shapely.Geometry) -> _Mesh | None:
+        tri = shapely.constrained_delaunay_triangles(space)
+        parts = shapely.get_parts(tri)
+        if len(parts) == 0:
+            return None
+        coords = shapely.get_coordinates(parts)
+        if len(coords) != 4 * len(parts):
+            parts = parts[shapely.get_num_coordinates(parts) == 4]
+            coords = shapely.get_coordinates(parts)
+        corners = coords.reshape(-1, 4, 2)[:, :3, :].reshape(-1, 2)
+        order = np.lexsort((corners[:, 1], corners[:, 0]))
+        ordered = corners[order]
+        fresh = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+        inverse = np.empty(len(corners), dtype=np.int64)
+        inverse[order] = np.cumsum(fresh) - 1
+        verts = ordered[fresh]
+        tris = inverse.reshape(-1, 3)
+        return cls(verts, tris)
+
+    def locate(self, p: Point) -> tuple[int, float]:
+        """The triangle holding ``p`` most deeply and that depth (negative: outside by)."""
+        depth = (np.einsum("tkj,j->tk", self.normals, np.asarray(p)) - self.offsets).min(axis=1)
+        t = int(np.argmax(depth))
+        return t, float(depth[t])
+
+    def route(self, s: Point, g: Point, tol: float, space: shapely.Geometry) -> list[Point] | None:
+        """Shortest-channel route from ``s`` to ``g``, string-pulled; ``None`` if apart."""
+        head: list[Point] = []
+        tail: list[Point] = []
+        ts, ds = self.locate(s)
+        if ds < -tol:  # outside the triangulated space: step onto it first
+            s2 = _nearest_on(space, s)
+            head = [s]
+            s = s2
+            ts, ds = self.locate(s)
+            if ds < -tol:
+                return None
+        tg, dg = self.locate(g)
+        if dg < -tol:
+            g2 = _nearest_on(space, g)
+            tail = [g]
+            g = g2
+            tg, dg = self.locate(g)
+            if dg < -tol:
+                return None
+        if ts == tg:
+            chain = [ts]
+        else:
+            dist, pred = dijkstra(self.graph, directed=False, indices=ts, return_predecessors=True)
+            if not math.isfinite(dist[tg]):
+                return None
+            chain = [tg]
+            while chain[-1] != ts:
+                chain.append(int(pred[chain[-1]]))
+            chain.reverse()
+        portals = self._portals(chain, s, g)
+        core = _funnel(portals)
+        return head + core + tail
+
+    def _portals(self, chain: list[int], s: Point, g: Point) -> list[tuple[Point, Point]]:
+        """(left, right) portal endpoints along the channel, bracketed by the endpoints."""
+        V = self.verts
+        tris = self.tris
+        out: list[tuple[Point, Point]] = [(s, s)]
+        for a, b in itertools.pairwise(chain):
+            ta, tb = tris[a].tolist(), tris[b].tolist()
+            shared = [v for v in ta if v in tb]
+            u, v = shared[0], shared[1]
+            wa = next(x for x in ta if x not in shared)
+            wb = next(x for x in tb if x not in shared)
+            pu, pv = V[u], V[v]
+            side = _cross(pu, pv, V[wa])
+            if side == 0.0:
+                side = -_cross(pu, pv, V[wb])
+            pu_t = (float(pu[0]), float(pu[1]))
+            pv_t = (float(pv[0]), float(pv[1]))
+            out.append((pv_t, pu_t) if side > 0 else (pu_t, pv_t))
+        out.append((g, g))
+        return out
+
+
+def _cross(o: np.ndarray | Point, a: np.ndarray | Point, b: np.ndarray | Point) -> float:
+    """``cross(a - o, b - o)``: positive when ``b`` is left of the ray ``o -> a``."""
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def _funnel(portals: list[tuple[Point, Point]]) -> list[Point]:
+    """The taut string through ``portals`` (the simple stupid funnel algorithm).
+
+    ``portals[0]`` and ``portals[-1]`` are the start and goal (both sides equal); every portal
+    in between is a channel edge given as (left, right) seen in the direction of travel.
+    """
+    apex = left = right = portals[0][0]
+    apex_i = left_i = right_i = 0
+    path = [apex]
+    i = 1
+    n = len(portals)
+    while i < n:
+        pl, pr = portals[i]
+        # tighten the right side
+        if _cross(apex, right, pr) >= 0.0:
+            if apex == right or _cross(apex, left, pr) < 0.0:
+                right, right_i = pr, i
+            else:  # right crosses left: left becomes the new apex
+                path.append(left)
+                apex, apex_i = left, left_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        # tighten the left side
+        if _cross(apex, left, pl) <= 0.0:
+            if apex == left or _cross(apex, right, pl) > 0.0:
+                left, left_i = pl, i
+            else:  # left crosses right: right becomes the new apex
+                path.append(right)
+                apex, apex_i = right, right_i
+                left = right = apex
+                left_i = right_i = apex_i
+                i = apex_i + 1
+                continue
+        i += 1
+    goal = portals[-1][0]
+    if path[-1] != goal:
+        path.append(goal)
+    return path
+
+
+def _nearest_on(space: shapely.Geometry, p: Point) -> Point:
+    """The point of ``space`` nearest to ``p``."""
+    q = shapely.shortest_line(space, shapely.Point(p))
+    x, y = shapely.get_coordinates(q)[0]
+    return (float(x), float(y))
+
+
+def _point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances ``(segments, points)`` from every point to every segment ``a[s] -> b[s]``."""
+    d = b - a
+    dd = np.einsum("ij,ij->i", d, d)
+    rel = points[None, :, :] - a[:, None, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.einsum("skj,sj->sk", rel, d) / dd[:, None]
+    t = np.where(dd[:, None] > 0, np.clip(t, 0.0, 1.0), 0.0)
+    closest = a[:, None, :] + t[..., None] * d[:, None, :]
+    return np.hypot(points[None, :, 0] - closest[..., 0], points[None, :, 1] - closest[..., 1])
+
+
+def _guide_line(s: Point, g: Point, guide: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
+    """The guide polyline, starting at ``s`` and ending at ``g``."""
+    pts = np.asarray(guide, dtype=float).reshape(-1, 2)
+    return np.vstack([[s], pts, [g]])
+
+
+def _as_point(p: Sequence[float], name: str) -> Point:
+    arr = np.asarray(p, dtype=float).reshape(-1)
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite (x, y) pair, got {p!r}")
+    return (float(arr[0]), float(arr[1]))
+
+
+__all__ = ["find_path"]

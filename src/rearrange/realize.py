@@ -1,0 +1,95 @@
+"""From symbolic moves to polylines: replay a plan's moves and find a real path for each.
+
+A planner returns :class:`~rearrange.planners.base.Move` records (object, source pose,
+destination pose).  :func:`realize_moves` replays them from the starts and asks
+:func:`~rearrange.geometry.paths.find_path` for a polyline in the free space of each move,
+with every other disc standing at its current centre.  A move without a path raises
+:class:`PathNotFound`, which names the move and the object.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rearrange.deadline import Deadline
+from rearrange.geometry.paths import find_path
+from rearrange.plan import PlanMove
+
+if TYPE_CHECKING:
+    from rearrange.planners.base import Move
+    from rearrange.problem import Problem
+
+
+class PathNotFound(RuntimeError):
+    """A move of a plan has no collision-free path (or does not start where its disc is)."""
+
+    def __init__(self, move_index: int, obj: int, src: int, dst: int, reason: str) -> None:
+        self.move_index = move_index
+        self.obj = obj
+        self.src = src
+        self.dst = dst
+        super().__init__(f"move {move_index} (object {obj}, pose {src} -> pose {dst}): {reason}")
+
+
+def realize_moves(
+    problem: Problem, moves: Sequence[Move], deadline: Deadline | None = None
+) -> list[PlanMove]:
+    """Polylines for ``moves``, replayed from the starts (``problem.poses[:n]``).
+
+    Parameters
+    ----------
+    problem
+        The problem whose pose indices the moves use.
+    moves
+        The planner's moves, in order.
+    deadline
+        Polled before every move (raises :class:`~rearrange.deadline.DeadlineExceeded`).
+
+    Returns
+    -------
+    list of PlanMove
+        One per move; each path starts at the disc's current centre and ends exactly on the
+        destination pose.
+
+    Raises
+    ------
+    PathNotFound
+        A move names an unknown object or pose, does not start at the pose its disc is on, or
+        has no collision-free path.
+    """
+    deadline = deadline or Deadline.never()
+    instance = problem.instance
+    n = problem.n
+    poses = problem.poses
+    at = list(range(n))  # the pose each object stands on
+    centres = np.array(poses[:n], dtype=float)
+    tol = instance.tolerance
+    out: list[PlanMove] = []
+    for k, move in enumerate(moves):
+        deadline.check()
+        obj, src, dst = move.obj, move.src, move.dst
+        if not 0 <= obj < n:
+            raise PathNotFound(k, obj, src, dst, f"there is no object {obj} (0..{n - 1})")
+        for name, pose in (("source", src), ("destination", dst)):
+            if not 0 <= pose < len(poses):
+                raise PathNotFound(
+                    k, obj, src, dst, f"{name} pose {pose} does not exist (0..{len(poses) - 1})"
+                )
+        if src != at[obj] and float(np.hypot(*(poses[src] - centres[obj]))) > tol:
+            raise PathNotFound(
+                k, obj, src, dst, f"the object stands on pose {at[obj]}, not on pose {src}"
+            )
+        others = np.delete(centres, obj, axis=0)
+        path = find_path(instance, centres[obj], poses[dst], others)
+        if path is None:
+            raise PathNotFound(k, obj, src, dst, "no collision-free path")
+        out.append(PlanMove(object=obj, path=path))
+        at[obj] = dst
+        centres[obj] = path[-1]
+    return out
+
+
+__all__ = ["PathNotFound", "realize_moves"]
