@@ -32,7 +32,7 @@ class LocalExecutor:
     """``jobs`` runs at a time on this machine, each in its own child process."""
 
     def __init__(self, jobs: int | None = None) -> None:
-        self.jobs = jobs or default_jobs()
+        self.jobs = default_jobs() if jobs is None else jobs
         if self.jobs < 1:
             raise ExecutorError(f"--jobs must be at least 1, got {self.jobs}")
 

@@ -111,6 +111,7 @@ class ResultStore:
                     )
             cfg_path.write_text(json.dumps(config, indent=2, sort_keys=True) + "\n")
         self._repair_tail()
+        self.path.touch()
         return {r["run_key"] for r in self.rows()} if resume else set()
 
     def append(self, row: dict[str, Any]) -> None:

@@ -1,0 +1,120 @@
+"""The isolated runner: every way a planner can misbehave becomes a row; the sweep goes on."""
+
+from __future__ import annotations
+
+import time
+from types import SimpleNamespace
+
+import pytest
+from conftest import fake_task
+
+from rearrange.bench.runner import outcome_row, run_isolated
+
+
+def test_solved_run_has_identity_measurements_and_provenance(tmp_path):
+    row = run_isolated(fake_task("bench_echo", seed=4), tmp_path / "logs")
+    assert row["status"] == "solved"
+    assert row["transfers"] == 3 and row["additional_actions"] == 0 and row["buffers_used"] == 0
+    assert row["nodes"] >= 1
+    assert row["instance_id"] == "n3-d0.1-s0" and len(row["instance_hash"]) == 16
+    assert row["n_objects"] == 3 and row["density"] == 0.1
+    assert row["measured_density"] == pytest.approx(0.1, rel=1e-6)
+    assert row["planner"] == "bench_echo" and row["seed"] == 4
+    assert row["peak_memory_mib"] > 1 and row["time"] >= 0 and row["host"] and row["version"]
+    assert not (tmp_path / "logs").exists() or not list((tmp_path / "logs").iterdir())
+
+
+def test_seed_reaches_the_planner_and_rows_repeat():
+    a = run_isolated(fake_task("bench_echo", seed=1))
+    b = run_isolated(fake_task("bench_echo", seed=1))
+    c = run_isolated(fake_task("bench_echo", seed=2))
+    assert a["nodes"] == b["nodes"] != c["nodes"]
+    assert a["instance_hash"] == b["instance_hash"] == c["instance_hash"]
+
+
+def test_planner_ignoring_its_deadline_is_killed_after_the_grace_period():
+    t0 = time.perf_counter()
+    row = run_isolated(fake_task("bench_sleep", time_limit=0.3, grace=0.3))
+    wall = time.perf_counter() - t0
+    assert row["status"] == "killed"
+    assert 0.6 <= row["time"] < 2.0
+    assert wall < 5.0
+    assert "deadline" in row["message"]
+
+
+def test_cooperative_timeout_is_the_planner_status():
+    row = run_isolated(fake_task("bench_slow", time_limit=0.2, grace=2.0))
+    assert row["status"] == "timeout"
+    assert 0.2 <= row["time"] < 1.0
+
+
+@pytest.mark.parametrize(("mode", "how"), [("exit", "exit code 3"), ("segv", "SIGSEGV")])
+def test_crashing_process_becomes_crashed(mode, how):
+    row = run_isolated(fake_task("bench_crash", params={"mode": mode}))
+    assert row["status"] == "crashed"
+    assert how in row["message"]
+
+
+def test_memory_error_under_the_limit_is_out_of_memory():
+    row = run_isolated(fake_task("bench_hog", memory_limit=200, time_limit=20, grace=5))
+    assert row["status"] == "out_of_memory"
+    assert row["message"] == "MemoryError"
+    assert row["peak_memory_mib"] > 100
+
+
+def test_process_dying_at_its_memory_limit_is_out_of_memory():
+    row = run_isolated(
+        fake_task("bench_hog", params={"die": True}, memory_limit=200, time_limit=20, grace=5)
+    )
+    assert row["status"] == "out_of_memory"
+    assert "SIGABRT" in row["message"]
+
+
+def test_exception_is_error_with_message_and_log(tmp_path):
+    row = run_isolated(fake_task("bench_raise"), tmp_path)
+    assert row["status"] == "error"
+    assert row["message"] == "RuntimeError: planner bug"
+    assert "Traceback" in (tmp_path / row["log"]).read_text()
+
+
+def test_generation_failure_is_a_row():
+    row = run_isolated(fake_task(instance={"n_objects": 40, "density": 0.8, "id": "x"}))
+    assert row["status"] == "generation_failed"
+    assert row["message"]
+    assert row["instance_id"] == "x"
+
+
+def test_instance_file(tmp_path):
+    from rearrange.generation import generate_instance
+
+    path = tmp_path / "a.json"
+    generate_instance(4, 0.2, seed=3).save(path)
+    row = run_isolated(fake_task(instance={"kind": "file", "path": str(path), "id": "a.json"}))
+    assert row["status"] == "solved"
+    assert row["n_objects"] == 4 and row["density"] == pytest.approx(0.2)
+    assert row["instance_source"] == str(path)
+
+
+def test_unknown_solver_module_is_an_error_row():
+    row = run_isolated(fake_task(solver="rearrange.no_such_module:solve"))
+    assert row["status"] == "error"
+    assert "no_such_module" in row["message"]
+
+
+def test_outcome_row_marks_a_rejected_plan_invalid():
+    plan = SimpleNamespace(status="solved", stats={"time": 0.5, "nodes": 7}, moves=[1, 2, 3])
+    report = SimpleNamespace(
+        valid=False, transfers=3, buffers_used=0, summary=lambda: "move 1 collides"
+    )
+    row = outcome_row(SimpleNamespace(plan=plan, result=None, report=report), 3)
+    assert row["status"] == "invalid" and row["message"] == "move 1 collides"
+    assert row["checked"] is False and row["nodes"] == 7 and row["time"] == 0.5
+
+
+def test_outcome_row_takes_counts_from_the_checker_and_keeps_extra_stats():
+    plan = SimpleNamespace(status="solved", stats={"transfers": 99, "improvements": 2}, moves=[])
+    report = SimpleNamespace(valid=True, transfers=5, buffers_used=1)
+    row = outcome_row(SimpleNamespace(plan=plan, result=None, report=report), 4)
+    assert row["status"] == "solved" and row["checked"] is True
+    assert row["transfers"] == 5 and row["buffers_used"] == 1 and row["additional_actions"] == 1
+    assert '"improvements": 2' in row["stats"]
