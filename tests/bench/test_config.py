@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import planner_block
+from bench_helpers import planner_block
 
 from rearrange.bench.config import ConfigError, load_config, parse_config
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import planner_block
+from bench_helpers import planner_block
 
 from rearrange.bench.config import load_config
 from rearrange.bench.executors import ExecutorError, LocalExecutor, make_executor

@@ -6,7 +6,7 @@ import time
 from types import SimpleNamespace
 
 import pytest
-from conftest import fake_task
+from bench_helpers import fake_task
 
 from rearrange.bench.runner import outcome_row, run_isolated
 

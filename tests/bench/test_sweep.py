@@ -10,7 +10,7 @@ import sys
 import time
 from pathlib import Path
 
-from conftest import planner_block
+from bench_helpers import planner_block
 
 from rearrange.bench.config import load_config
 from rearrange.bench.store import ResultStore

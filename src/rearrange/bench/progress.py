@@ -113,22 +113,15 @@ def summary_table(
     """The summary as a rich table."""
     frame = summary_frame(rows, success)
     table = Table(title=title or None)
-    for col, justify in (
-        ("planner", "left"),
-        ("n", "right"),
-        ("density", "right"),
-        ("runs", "right"),
-        ("success", "right"),
-        ("median time (s)", "right"),
-        ("mean transfers", "right"),
-        ("failures", "right"),
-    ):
-        table.add_column(col, justify=justify)  # type: ignore[arg-type]
+    width = max([len(str(p)) for p in frame["planner"]] + [7])
+    table.add_column("planner", no_wrap=True, min_width=width)
+    for col in ("n", "D", "runs", "success", "median s", "transfers", "failures"):
+        table.add_column(col, justify="right", no_wrap=True)
     for r in frame.itertuples(index=False):
         table.add_row(
             str(r.planner),
             _fmt_int(r.n_objects),
-            "-" if pd.isna(r.density) else f"{r.density:g}",
+            "-" if pd.isna(r.density) else f"{r.density:.4g}",
             str(r.runs),
             f"{100 * r.success:.0f} %",
             "-" if r.median_time is None or pd.isna(r.median_time) else f"{r.median_time:.3g}",

@@ -1,0 +1,123 @@
+"""`rearrange bench` and `rearrange report`: exit codes, one-line errors, files written."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rearrange.cli import main
+
+EXE = str(Path(sys.executable).parent / "rearrange")
+
+SWEEP = """name = "cli"
+time_limit = 0.5
+imports = ["rearrange.bench.fakes"]
+solver = "rearrange.bench.fakes:solve"
+[[planners]]
+name = "bench_echo"
+[[planners]]
+name = "bench_crash"
+[[instances]]
+objects = [3, 4]
+density = [0.1]
+count = 2
+"""
+
+
+def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line_error(err: str, *parts: str) -> None:
+    assert err.count("\n") == 1 and err.startswith("error: "), err
+    for part in parts:
+        assert part in err, err
+    assert "Traceback" not in err
+
+
+@pytest.fixture
+def sweep(tmp_path: Path) -> Path:
+    path = tmp_path / "sweep.toml"
+    path.write_text(SWEEP)
+    return path
+
+
+def test_bench_then_report(capsys, sweep, tmp_path):
+    out = tmp_path / "res"
+    code, stdout, _ = run(capsys, "bench", str(sweep), "-o", str(out), "--jobs", "2")
+    assert code == 0 and "8 runs done" in stdout
+    rows = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert sorted({r["status"] for r in rows}) == ["crashed", "solved"]
+    code, _, err = run(capsys, "bench", str(sweep), "-o", str(out))
+    assert code == 2
+    one_line_error(err, "already holds results", "--resume")
+    code, stdout, _ = run(capsys, "bench", str(sweep), "-o", str(out), "--resume")
+    assert code == 0 and "0 runs done (8 skipped" in stdout
+    code, stdout, _ = run(capsys, "report", str(out), "-o", str(tmp_path / "fig"))
+    assert code == 0 and "success_rate.png" in stdout
+    assert (tmp_path / "fig" / "summary.md").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "parts"),
+    [
+        ((), ["give either a CONFIG file or --preset"]),
+        (("--preset", "paper-density", "x.toml"), ["not both"]),
+        (("--quick", "x.toml"), ["--quick applies to --preset only"]),
+        (("--preset", "paper-mono"), ["unknown preset 'paper-mono'"]),
+        (("/no/such.toml",), ["cannot read /no/such.toml"]),
+        (("--jobs", "0", "x.toml"), ["--jobs must be at least 1"]),
+        (("--executor", "dask", "x.toml"), ["dask"]),
+    ],
+)
+def test_bad_invocations(capsys, tmp_path, args, parts):
+    code, _, err = run(capsys, "bench", *args, "-o", str(tmp_path / "o"))
+    assert code == 2
+    one_line_error(err, *parts)
+
+
+def test_config_errors_name_the_field(capsys, tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(SWEEP.replace('name = "bench_crash"', 'name = "no_such_planner"'))
+    code, _, err = run(capsys, "bench", str(path), "-o", str(tmp_path / "o"))
+    assert code == 2
+    one_line_error(err, "bad.toml", "planners[1].name", "unknown planner 'no_such_planner'")
+    path.write_text(SWEEP.replace("time_limit = 0.5", 'time_limit = "soon"'))
+    code, _, err = run(capsys, "bench", str(path), "-o", str(tmp_path / "o"))
+    assert code == 2
+    one_line_error(err, "time_limit")
+
+
+def test_show_config_prints_the_preset(capsys):
+    code, out, _ = run(capsys, "bench", "--preset", "paper-monotone", "--quick", "--show-config")
+    assert code == 0 and 'name = "paper-monotone-quick"' in out
+
+
+def test_report_without_results(capsys, tmp_path):
+    code, _, err = run(capsys, "report", str(tmp_path))
+    assert code == 2
+    one_line_error(err, "holds no results")
+
+
+def test_real_process(sweep, tmp_path):
+    out = tmp_path / "res"
+    proc = subprocess.run(
+        [EXE, "bench", str(sweep), "-o", str(out), "--jobs", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "failures: 4" in proc.stderr  # the progress bar
+    assert "bench_crash" in proc.stderr  # the summary table
+    assert {"runs.csv", "runs.parquet", "ompl.db", "runs.jsonl"} <= {p.name for p in out.iterdir()}
+    proc = subprocess.run(
+        [EXE, "bench", str(tmp_path / "nope.toml")], capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1
