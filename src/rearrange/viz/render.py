@@ -46,17 +46,18 @@ def check_output(out: str | Path) -> str:
 
 
 def _title(source: Instance | PlanLike) -> str:
+    """One line: the instance's name (if it has one), its size, and for a plan its outcome."""
     inst = source.instance if is_plan(source) else source
-    name = str(inst.metadata.get("name", "")) or "instance"
-    head = f"{name}: {inst.n} objects, radius {inst.radius:g}"
+    name = str(inst.metadata.get("name", ""))
+    prefix = f"{name}: " if name else ""
     if not is_plan(source):
         nb = len(inst.buffers)
-        return head + (f", {nb} candidate buffer{'s' if nb != 1 else ''}" if nb else "")
+        extra = f", {nb} candidate buffer{'s' if nb != 1 else ''}" if nb else ""
+        return f"{prefix}{inst.n} objects, radius {inst.radius:.3g}{extra}"
     status = str(getattr(source.status, "value", source.status))
-    n_moves = len(source.moves)
     parked = sum(buffer_flags(source))
     planner = f"{source.planner}, " if source.planner else ""
-    return f"{name}: {planner}{status}, {n_moves} transfers ({parked} to a buffer)"
+    return f"{prefix}{planner}{status}, {len(source.moves)} transfers ({parked} to a buffer)"
 
 
 def region_graph_for(source: Instance | PlanLike) -> Any:
@@ -105,7 +106,7 @@ def still_figure(
         cb.ax.tick_params(labelsize=8)
         n_levels = len(set(reg.depths)) if reg.depths else 1
         cb.set_ticks(range(max(reg.depths, default=0) + 1) if n_levels <= 12 else cb.get_ticks())
-        alpha = 0.6
+        alpha = 0.45
     if plan is not None:
         draw_plan(ax, plan)
         fig.legend(
