@@ -30,3 +30,12 @@ def test_unknown_example_lists_the_choices() -> None:
         examples.path("nope")
     with pytest.raises(InstanceError, match="unknown example plan 'l-with-post'"):
         examples.path("l-with-post", "plan")
+
+
+def test_docstring_examples_run() -> None:
+    import doctest
+
+    import rearrange.examples as module
+
+    result = doctest.testmod(module)
+    assert result.attempted > 0 and result.failed == 0

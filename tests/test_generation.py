@@ -139,3 +139,12 @@ def test_sample_buffers_is_seeded() -> None:
     b = sample_buffers(inst, 3, np.random.default_rng(11))
     np.testing.assert_array_equal(a, b)
     assert BUFFER_TRIES == 500
+
+
+def test_docstring_examples_run() -> None:
+    import doctest
+
+    import rearrange.generation as module
+
+    result = doctest.testmod(module)
+    assert result.attempted > 0 and result.failed == 0

@@ -214,3 +214,12 @@ def test_python_construction_defaults_format() -> None:
     inst = Instance.model_validate({k: v for k, v in BASE.items() if k != "format"})
     assert inst.format == "rearrangement-instance/1"
     assert json.loads(inst.dumps())["format"] == "rearrangement-instance/1"
+
+
+def test_docstring_examples_run() -> None:
+    import doctest
+
+    import rearrange.instance as module
+
+    result = doctest.testmod(module)
+    assert result.attempted > 0 and result.failed == 0

@@ -122,3 +122,12 @@ def test_plans_without_moves_are_allowed_for_every_status() -> None:
         data = copy.deepcopy(example_data())
         data["status"], data["moves"] = status, []
         assert parse_plan(data).transfers == 0
+
+
+def test_docstring_examples_run() -> None:
+    import doctest
+
+    import rearrange.plan as module
+
+    result = doctest.testmod(module)
+    assert result.attempted > 0 and result.failed == 0
