@@ -62,6 +62,10 @@ def test_seeds_labels_and_params():
         (BASE + planner_block("a") + "[[instances]]\ncount = 3\n", "instances[0] needs either"),
         (BASE + planner_block("a") + GEN + "[report]\nsplit_by = 'zz'\n", "report.split_by"),
         (BASE + planner_block("a") + GEN + "[report]\nsuccess = ['won']\n", "unknown status"),
+        (
+            BASE + planner_block("a") + GEN + "[report]\nreference = ['b']\n",
+            "report.reference[0] names 'b', which is no planner label",
+        ),
         (BASE + "seeds = [1, 1]\n" + planner_block("a") + GEN, "seeds must not repeat"),
         ("name = \n", "c.toml is not valid TOML"),
     ],

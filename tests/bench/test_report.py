@@ -61,7 +61,7 @@ def test_cells_and_panels():
 
 
 def test_write_report(tmp_path):
-    fill(tmp_path / "res", runs())
+    fill(tmp_path / "res", runs(), {"reference": ["fast"]})
     files = write_report(tmp_path / "res", tmp_path / "fig")
     names = {f.name for f in files}
     for stem in ("success_rate", "time", "additional_actions", "buffers_used"):
@@ -71,7 +71,10 @@ def test_write_report(tmp_path):
     svg = (tmp_path / "fig" / "success_rate.svg").read_text()
     assert "density 0.1" in svg and "slow" in svg
     md = (tmp_path / "fig" / "summary.md").read_text()
-    assert md.startswith("# demo") and "| slow | density 0.1 | 20 | 2 | 0 % | 2 |" in md
+    assert md.startswith("# demo") and "| slow | density 0.1 | 20 | 2 | 0 % | 2 | 2 |" in md
+    assert "time / fast |" in md
+    slow10 = next(line for line in md.splitlines() if line.startswith("| slow | density 0.1 | 10"))
+    assert slow10.endswith("| 10 |")  # 1 s against 0.1 s in the same cell
 
 
 def test_density_figure(tmp_path):

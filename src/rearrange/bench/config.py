@@ -123,6 +123,7 @@ class ReportOptions(_Strict):
     success: list[str] = Field(default_factory=lambda: ["solved"])
     split_by: str | None = None  # planner label whose buffers_used splits instances into sets
     density_figure: bool = False  # stacked monotone / non-monotone / failed shares per density
+    reference: list[str] = Field(default_factory=list)  # labels to report time ratios against
 
     @field_validator("success")
     @classmethod
@@ -192,6 +193,12 @@ class BenchConfig(_Strict):
                 f"report.split_by names {self.report.split_by!r}, which is no planner label "
                 f"(labels: {', '.join(seen)})"
             )
+        for i, ref in enumerate(self.report.reference):
+            if ref not in seen:
+                raise ValueError(
+                    f"report.reference[{i}] names {ref!r}, which is no planner label "
+                    f"(labels: {', '.join(seen)})"
+                )
         if ":" not in self.solver:
             raise ValueError(f"solver must be 'module:function', got {self.solver!r}")
         return self

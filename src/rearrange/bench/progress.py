@@ -59,7 +59,9 @@ class SweepProgress:
 
 
 def summary_frame(
-    rows: Iterable[dict[str, Any]] | pd.DataFrame, success: Iterable[str] = ("solved",)
+    rows: Iterable[dict[str, Any]] | pd.DataFrame,
+    success: Iterable[str] = ("solved",),
+    order: Iterable[str] = (),
 ) -> pd.DataFrame:
     """Per planner and cell (objects, density): runs, success rate, median time, transfers."""
     df = rows if isinstance(rows, pd.DataFrame) else pd.DataFrame(list(rows))
@@ -84,7 +86,7 @@ def summary_frame(
     df["transfers"] = pd.to_numeric(df.get("transfers"), errors="coerce")
     df["n_objects"] = df["n_objects"].astype("Int64")
     keys = ["planner", "n_objects", "density"]
-    order = list(dict.fromkeys(df["planner"]))
+    order = list(dict.fromkeys([*order, *df["planner"]]))
     out = []
     for (planner, n, d), g in df.groupby(keys, dropna=False, sort=True):
         solved = g[g["status"] == "solved"]
@@ -109,9 +111,10 @@ def summary_table(
     rows: Iterable[dict[str, Any]] | pd.DataFrame,
     success: Iterable[str] = ("solved",),
     title: str = "",
+    order: Iterable[str] = (),
 ) -> Table:
-    """The summary as a rich table."""
-    frame = summary_frame(rows, success)
+    """The summary as a rich table (planners in ``order`` first, as the config lists them)."""
+    frame = summary_frame(rows, success, order)
     table = Table(title=title or None)
     width = max([len(str(p)) for p in frame["planner"]] + [7])
     table.add_column("planner", no_wrap=True, min_width=width)

@@ -35,7 +35,15 @@ def prepare(df: pd.DataFrame, report: dict[str, Any]) -> pd.DataFrame:
     df = df.copy()
     success = set(report.get("success") or ["solved"])
     df["ok"] = df["status"].isin(success)
-    for col in ("time", "transfers", "additional_actions", "buffers_used", "time_limit"):
+    for col in (
+        "time",
+        "transfers",
+        "additional_actions",
+        "buffers_used",
+        "time_limit",
+        "graph_seconds",
+        "nodes",
+    ):
         df[col] = pd.to_numeric(df[col], errors="coerce")
     df["n_objects"] = pd.to_numeric(df["n_objects"], errors="coerce")
     df["density"] = pd.to_numeric(df["density"], errors="coerce")
@@ -56,7 +64,7 @@ def prepare(df: pd.DataFrame, report: dict[str, Any]) -> pd.DataFrame:
     return df
 
 
-def cell_summary(df: pd.DataFrame) -> pd.DataFrame:
+def cell_summary(df: pd.DataFrame, order: list[str] | None = None) -> pd.DataFrame:
     """Per planner, panel and n: runs, success, median time, mean transfers and buffers."""
     rows = []
     for (planner, key, panel, n), g in df.groupby(
@@ -72,7 +80,10 @@ def cell_summary(df: pd.DataFrame) -> pd.DataFrame:
                 "runs": len(g),
                 "success_rate": 100.0 * g["ok"].mean(),
                 "time": g["time_at_limit"].median(),
+                "max_time": g["time_at_limit"].max(),
                 "median_success_time": g.loc[g["ok"], "time"].median(),
+                "graph_time": g["graph_seconds"].median(),
+                "nodes": g["nodes"].median(),
                 "additional_actions": solved["additional_actions"].mean(),
                 "transfers": solved["transfers"].mean(),
                 "buffers_used": solved["buffers_used"].mean(),
@@ -81,8 +92,8 @@ def cell_summary(df: pd.DataFrame) -> pd.DataFrame:
     out = pd.DataFrame(rows)
     if out.empty:
         return out
-    order = {p: i for i, p in enumerate(dict.fromkeys(df["planner"]))}
-    out["_o"] = out["planner"].map(order)
+    rank = {p: i for i, p in enumerate(dict.fromkeys([*(order or []), *df["planner"]]))}
+    out["_o"] = out["planner"].map(rank)
     return out.sort_values(["panel_key", "_o", "n_objects"]).drop(columns="_o")
 
 
@@ -98,9 +109,10 @@ def write_report(results: str | Path, out_dir: str | Path) -> list[Path]:
     files: list[Path] = []
     name = config.get("name") or str(df["experiment"].iloc[0])
     prepared = prepare(df, report)
-    summary = cell_summary(prepared)
+    order = [p.get("label") or _label(p) for p in config.get("planners", [])]
+    summary = cell_summary(prepared, order)
     if not summary.empty:
-        planners = list(dict.fromkeys(df["planner"]))
+        planners = list(dict.fromkeys([*order, *df["planner"]]))
         colours = {p: plt.get_cmap("tab10")(i % 10) for i, p in enumerate(planners)}
         for metric, (label, log) in METRICS.items():
             if summary[metric].notna().any():
@@ -108,7 +120,7 @@ def write_report(results: str | Path, out_dir: str | Path) -> list[Path]:
     if report.get("density_figure"):
         files += _density_figure(df, name, out)
     md = out / "summary.md"
-    md.write_text(markdown_summary(summary, name, df, report))
+    md.write_text(markdown_summary(summary, name, df, report, order))
     files.append(md)
     return files
 
@@ -214,29 +226,55 @@ def _save(fig: Any, stem: Path) -> list[Path]:
 
 
 def markdown_summary(
-    summary: pd.DataFrame, name: str, df: pd.DataFrame, report: dict[str, Any]
+    summary: pd.DataFrame,
+    name: str,
+    df: pd.DataFrame,
+    report: dict[str, Any],
+    order: list[str] | None = None,
 ) -> str:
-    """A Markdown table per planner and cell, headed by the status counts."""
+    """Markdown: status counts per planner, then one line per planner and cell.
+
+    Per cell: runs, success share, median and maximum time (unfinished runs at the limit),
+    median region-graph build time, median nodes expanded, mean additional actions and
+    buffers over solved runs, and the ratio of the median time to each ``report.reference``
+    planner's median time in the same cell (same instances, same run).
+    """
     success = ", ".join(report.get("success") or ["solved"])
     lines = [f"# {name}", "", f"{len(df)} runs; success = {success}.", ""]
+    planners = list(dict.fromkeys([*(order or []), *df["planner"]]))
     counts = df.groupby(["planner", "status"]).size().unstack(fill_value=0)
     lines += ["| planner | " + " | ".join(counts.columns) + " |"]
     lines += ["|---|" + "---:|" * len(counts.columns)]
-    for planner in dict.fromkeys(df["planner"]):
-        vals = counts.loc[planner]
-        lines.append(f"| {planner} | " + " | ".join(str(int(v)) for v in vals) + " |")
-    lines += [
-        "",
-        "| planner | panel | n | runs | success | median time (s) | mean additional actions "
-        "| mean buffers |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
-    ]
+    for planner in planners:
+        if planner in counts.index:
+            vals = counts.loc[planner]
+            lines.append(f"| {planner} | " + " | ".join(str(int(v)) for v in vals) + " |")
+    refs = [r for r in report.get("reference") or [] if r in set(summary.get("planner", []))]
+    head = (
+        "| planner | panel | n | runs | success | median time (s) | max time (s) "
+        "| median graph (s) | median nodes | mean additional actions | mean buffers |"
+    )
+    head += "".join(f" time / {r} |" for r in refs)
+    lines += ["", head, "|---|---|" + "---:|" * (9 + len(refs))]
+    ref_time = {(r.planner, r.panel, r.n_objects): r.time for r in summary.itertuples(index=False)}
     for r in summary.itertuples(index=False):
-        lines.append(
+        line = (
             f"| {r.planner} | {r.panel} | {_i(r.n_objects)} | {r.runs} | {r.success_rate:.0f} % "
-            f"| {_g(r.time)} | {_g(r.additional_actions, 2)} | {_g(r.buffers_used, 2)} |"
+            f"| {_g(r.time)} | {_g(r.max_time)} | {_g(r.graph_time)} | {_n(r.nodes)} "
+            f"| {_g(r.additional_actions, 2)} | {_g(r.buffers_used, 2)} |"
         )
+        for ref in refs:
+            base = ref_time.get((ref, r.panel, r.n_objects))
+            ratio = None if not base or pd.isna(base) or pd.isna(r.time) else r.time / base
+            line += f" {_g(ratio)} |"
+        lines.append(line)
     return "\n".join(lines) + "\n"
+
+
+def _label(planner: dict[str, Any]) -> str:
+    from rearrange.bench.config import PlannerSpec
+
+    return PlannerSpec.model_validate(planner).key
 
 
 def _g(v: Any, digits: int = 3) -> str:
@@ -247,3 +285,7 @@ def _g(v: Any, digits: int = 3) -> str:
 
 def _i(v: Any) -> str:
     return "-" if v is None or pd.isna(v) else str(int(v))
+
+
+def _n(v: Any) -> str:
+    return "-" if v is None or pd.isna(v) else f"{v:.0f}"

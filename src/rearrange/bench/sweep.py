@@ -59,5 +59,7 @@ def run_sweep(
             bar.advance(row)
     result.exports = export_all(out_dir)
     if progress:
-        console.print(summary_table(store.rows(), config.report.success, title=config.name))
+        order = [p.key for p in config.planners]
+        table = summary_table(store.rows(), config.report.success, title=config.name, order=order)
+        console.print(table)
     return result
