@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rearrange import examples
 from rearrange.check import check_moves, check_plan, point_segment_distances
+from rearrange.generation import generate_instance
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
 
@@ -172,6 +177,25 @@ def test_zero_length_segments_and_moves_are_fine() -> None:
     assert report.valid and report.transfers == 2 and report.buffers_used == 0
 
 
+def test_numerically_zero_segments_do_not_confuse_the_geometry() -> None:
+    inst = corridor()
+    tiny = moves((0, [(2, 5), (2 + 1e-310, 5), (2, 5), (18, 5)]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # GEOS would divide by a subnormal squared length
+        report = check_moves(inst, tiny)
+    assert report.valid, report.summary()
+    assert check_moves(inst, moves((0, [(2, 5), (2 + 1e-310, 5), (2, 9.5)]))).violation
+
+
+def test_summary_without_a_status() -> None:
+    report = check_moves(corridor(), moves((0, [(2, 5), (6, 5)])), require_goals=False)
+    assert (
+        report.summary()
+        == "valid moves: 1 transfer, 1 buffer move; not every disc ends on its goal"
+    )
+    assert check_moves(corridor(), STRAIGHT).summary().startswith("valid plan: 1 transfer")
+
+
 def unsolved_plan(status: str, plan_moves: list[PlanMove]) -> Plan:
     return Plan(instance=corridor(), planner="test", status=status, moves=plan_moves)
 
@@ -208,3 +232,29 @@ def test_point_segment_distance_matches_shapely() -> None:
     segs = shapely.linestrings(np.stack([a, b], axis=1))
     theirs = shapely.distance(segs[:, None], shapely.points(pts)[None, :])
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    target=st.tuples(
+        st.floats(-2, 22, allow_subnormal=False), st.floats(-2, 12, allow_subnormal=False)
+    ),
+    via=st.tuples(st.floats(0, 20, allow_subnormal=False), st.floats(0, 10, allow_subnormal=False)),
+)
+def test_verdict_matches_an_independent_oracle(
+    seed: int, target: tuple[float, float], via: tuple[float, float]
+) -> None:
+    """One two-segment move in a rectangle: the checker agrees with a direct computation."""
+    inst = generate_instance(6, 0.25, width=20, height=10, seed=seed)
+    r, tol = inst.radius, inst.tolerance
+    start = inst.starts[0]
+    path = [start, via, target]
+    report = check_moves(inst, moves((0, path)), require_goals=False)
+    # the rectangle is convex: the disc stays inside iff every vertex keeps r from the sides
+    pts = np.asarray(path)
+    inside = bool(np.all(pts >= r - tol) and np.all(pts <= np.array([20, 10]) - r + tol))
+    line = shapely.LineString(path)
+    others = [shapely.Point(p) for p in inst.starts[1:]]
+    clear = all(line.distance(p) >= 2 * r - tol for p in others)
+    assert report.valid == (inside and clear), report.summary()

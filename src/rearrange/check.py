@@ -62,21 +62,24 @@ class CheckReport:
     transfers: int
     buffers_used: int
     violation: Violation | None = None
-    status: str = "solved"
+    status: str | None = None
 
     def summary(self) -> str:
         """One line: the verdict and the counts, or the first violation."""
         if self.violation is not None:
             return f"invalid plan: {self.violation.message}"
-        if self.transfers == 0 and not self.solved:
+        unsolved_status = self.status not in (None, "solved")
+        if self.transfers == 0 and unsolved_status:
             return f"valid (status {self.status}): no moves, nothing to replay"
         counts = (
             f"{self.transfers} transfer{'s' * (self.transfers != 1)}, "
             f"{self.buffers_used} buffer move{'s' * (self.buffers_used != 1)}"
         )
-        if self.solved:
+        if self.solved and not unsolved_status:
             return f"valid plan: {counts}, every disc ends on its goal"
-        return f"valid moves (status {self.status}, not a solution): {counts}"
+        if unsolved_status:
+            return f"valid moves (status {self.status}, not a solution): {counts}"
+        return f"valid moves: {counts}; not every disc ends on its goal"
 
 
 def point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -112,12 +115,16 @@ class _Walls:
         its first point; by induction from the (validated) starts, that is the inside.
         """
         segs = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
+        # GEOS divides by the squared length: use points for (numerically) zero-length pieces
+        tiny = np.hypot(*(pts[1:] - pts[:-1]).T) < 1e-100 * max(1.0, float(np.abs(pts).max()))
+        segs[tiny] = shapely.points(pts[:-1][tiny])
         dist = shapely.distance(self.rings[:, None], segs[None, :])  # (rings, segments)
-        bad = np.flatnonzero(dist.min(axis=0) < self.r - self.tol)
+        # fail safe: a distance that is not a number counts as too close
+        bad = np.flatnonzero(~(dist >= self.r - self.tol).all(axis=0))
         if len(bad) == 0:
             return None
         s = int(bad[0])
-        ring = int(np.argmin(dist[:, s]))
+        ring = int(np.argmin(np.nan_to_num(dist[:, s], nan=-np.inf)))
         d = float(dist[ring, s])
         return Violation(
             "workspace",
@@ -140,11 +147,11 @@ def _collision(
     if len(others) == 0:
         return None
     dist = point_segment_distances(cur[others], pts[:-1], pts[1:])  # (segments, others)
-    bad = np.flatnonzero((dist < limit).any(axis=1))
+    bad = np.flatnonzero(~(dist >= limit).all(axis=1))  # NaN counts as too close
     if len(bad) == 0:
         return None
     s = int(bad[0])
-    j_local = int(np.argmin(dist[s]))
+    j_local = int(np.argmin(np.nan_to_num(dist[s], nan=-np.inf)))
     j = int(others[j_local])
     d = float(dist[s, j_local])
     return Violation(
@@ -164,7 +171,7 @@ def check_moves(
     instance: Instance,
     moves: Sequence[PlanMove],
     require_goals: bool = True,
-    status: str = "solved",
+    status: str | None = None,
 ) -> CheckReport:
     """Replay ``moves`` from the instance's starts against the exact geometry.
 
@@ -177,7 +184,7 @@ def check_moves(
     require_goals
         Whether every disc must end on its goal (``True`` for a claimed solution).
     status
-        The plan status, only used in the report's summary.
+        The plan's status, if any; only used in the report's summary.
 
     Returns
     -------
