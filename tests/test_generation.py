@@ -148,3 +148,30 @@ def test_docstring_examples_run() -> None:
 
     result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
+
+
+@pytest.mark.parametrize("max_cells", [4_000_000, 0])  # the grid, and the direct fallback
+def test_neighbour_grid_agrees_with_brute_force(
+    max_cells: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from rearrange import generation
+
+    monkeypatch.setattr(generation, "_MAX_GRID_CELLS", max_cells)
+    rng = np.random.default_rng(0)
+    lo, hi, r = np.array([1.0, 1.0]), np.array([99.0, 49.0]), 1.5
+    grid = generation._Grid(lo, hi, r, 200)
+    assert (grid.index is None) == (max_cells == 0)
+    for _ in range(200):
+        cand = rng.uniform(lo, hi, size=(64, 2))
+        placed = grid.points[: grid.count]
+        brute = (cdist(cand, placed) >= 2 * r).all(axis=1) if grid.count else np.ones(64, bool)
+        np.testing.assert_array_equal(grid.free(cand), brute)
+        ok = np.flatnonzero(brute)
+        if len(ok):
+            grid.add(cand[ok[0]])
+    assert grid.count > 100
+
+
+def test_tiny_discs_in_a_large_workspace() -> None:
+    inst = generate_instance(3, 1e-9, seed=1)
+    assert inst.radius < 0.02

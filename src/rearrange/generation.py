@@ -32,6 +32,9 @@ BUFFER_TRIES = 500
 
 _BATCH = 256
 
+#: Beyond this many cells (tiny discs in a large workspace) candidates are tested directly.
+_MAX_GRID_CELLS = 4_000_000
+
 
 class GenerationError(InstanceError):
     """An instance (or buffer set) could not be generated with the requested parameters."""
@@ -40,6 +43,49 @@ class GenerationError(InstanceError):
 def radius_for_density(n_objects: int, density: float, area: float) -> float:
     """The disc radius at which ``n_objects`` discs cover ``density`` of ``area``."""
     return math.sqrt(density * area / (math.pi * n_objects))
+
+
+class _Grid:
+    """Accepted centres in square cells of side ``sqrt(2) * r``: at most one centre per cell.
+
+    Two centres in one cell would be closer than the cell's diagonal ``2r``, so a cell holds
+    one index; a candidate only needs the 5 x 5 cells around its own.  The answers are those
+    of a brute-force test against every centre (the speed-up changes no output).
+    """
+
+    _OFFSETS = np.array([(dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)])
+
+    def __init__(self, lo: np.ndarray, hi: np.ndarray, radius: float, capacity: int) -> None:
+        self.lo = lo
+        self.cell = math.sqrt(2.0) * radius
+        shape = np.floor((hi - lo) / self.cell).astype(int) + 1
+        self.index: np.ndarray | None = None  # None: compare with every centre (tiny discs)
+        if float(np.prod(shape + 4.0)) <= _MAX_GRID_CELLS:
+            self.index = np.full(tuple(shape + 4), -1, dtype=np.int64)  # 2 cells of padding
+        self.points = np.empty((capacity, 2))
+        self.count = 0
+        self.min_d2 = (2.0 * radius) ** 2
+
+    def _cells(self, pts: np.ndarray) -> np.ndarray:
+        return np.floor((pts - self.lo) / self.cell).astype(int) + 2
+
+    def free(self, cand: np.ndarray) -> np.ndarray:
+        """Which candidates keep ``2r`` from every accepted centre."""
+        if self.index is None:
+            d2 = ((cand[:, None, :] - self.points[None, : self.count, :]) ** 2).sum(axis=2)
+            return (d2 >= self.min_d2).all(axis=1)
+        near = self._cells(cand)[:, None, :] + self._OFFSETS[None, :, :]  # (B, 25, 2)
+        idx = self.index[near[..., 0], near[..., 1]]  # (B, 25)
+        pts = self.points[np.maximum(idx, 0)]
+        d2 = ((pts - cand[:, None, :]) ** 2).sum(axis=2)
+        return ((idx < 0) | (d2 >= self.min_d2)).all(axis=1)
+
+    def add(self, p: np.ndarray) -> None:
+        if self.index is not None:
+            cx, cy = self._cells(p[None, :])[0]
+            self.index[cx, cy] = self.count
+        self.points[self.count] = p
+        self.count += 1
 
 
 def _sample_arrangement(
@@ -51,9 +97,12 @@ def _sample_arrangement(
     what: str,
     density: float,
 ) -> np.ndarray:
-    """``n`` centres uniform in the box ``[lo, hi]``, pairwise at least ``2 * radius`` apart."""
-    placed = np.empty((n, 2))
-    min_d2 = (2.0 * radius) ** 2
+    """``n`` centres uniform in the box ``[lo, hi]``, pairwise at least ``2 * radius`` apart.
+
+    Sequential rejection: each disc takes the first candidate that keeps ``2r`` from every
+    earlier one (candidates are drawn in batches, consumed in order).
+    """
+    grid = _Grid(lo, hi, radius, n)
     for k in range(n):
         tries = 0
         while True:
@@ -66,15 +115,11 @@ def _sample_arrangement(
             batch = 8 if tries == 0 else _BATCH  # small first draw: cheap at low density
             cand = rng.uniform(lo, hi, size=(batch, 2))
             tries += batch
-            if k:
-                d2 = ((cand[:, None, :] - placed[None, :k, :]) ** 2).sum(axis=2)
-                ok = np.flatnonzero((d2 >= min_d2).all(axis=1))
-            else:
-                ok = np.arange(1)
+            ok = np.flatnonzero(grid.free(cand))
             if len(ok):
-                placed[k] = cand[ok[0]]
+                grid.add(cand[ok[0]])
                 break
-    return placed
+    return grid.points
 
 
 def generate_instance(
