@@ -159,7 +159,7 @@ def test_neighbour_grid_agrees_with_brute_force(
     monkeypatch.setattr(generation, "_MAX_GRID_CELLS", max_cells)
     rng = np.random.default_rng(0)
     lo, hi, r = np.array([1.0, 1.0]), np.array([99.0, 49.0]), 1.5
-    grid = generation._Grid(lo, hi, r, 200)
+    grid = generation._Grid(lo, hi, r, 300)
     assert (grid.index is None) == (max_cells == 0)
     for _ in range(200):
         cand = rng.uniform(lo, hi, size=(64, 2))

@@ -32,8 +32,10 @@ BUFFER_TRIES = 500
 
 _BATCH = 256
 
-#: Beyond this many cells (tiny discs in a large workspace) candidates are tested directly.
+#: Beyond this many cells (tiny discs in a large workspace) candidates are tested directly;
+#: below this many discs the direct test is faster (benchmarks/bench_io.py).
 _MAX_GRID_CELLS = 4_000_000
+_MIN_GRID_DISCS = 200
 
 
 class GenerationError(InstanceError):
@@ -59,8 +61,8 @@ class _Grid:
         self.lo = lo
         self.cell = math.sqrt(2.0) * radius
         shape = np.floor((hi - lo) / self.cell).astype(int) + 1
-        self.index: np.ndarray | None = None  # None: compare with every centre (tiny discs)
-        if float(np.prod(shape + 4.0)) <= _MAX_GRID_CELLS:
+        self.index: np.ndarray | None = None  # None: compare with every centre
+        if capacity >= _MIN_GRID_DISCS and float(np.prod(shape + 4.0)) <= _MAX_GRID_CELLS:
             self.index = np.full(tuple(shape + 4), -1, dtype=np.int64)  # 2 cells of padding
         self.points = np.empty((capacity, 2))
         self.count = 0
