@@ -49,7 +49,8 @@ from __future__ import annotations
 
 import heapq
 import itertools
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -117,12 +118,14 @@ def at_goal(positions: Arrangement, n: int) -> int:
     return sum(1 for i, p in enumerate(positions) if p == n + i)
 
 
-def cycle_objects(table: BufferTable, positions: Arrangement) -> int:
-    """Mask of the discs on a dependency cycle among the discs not at goal.
+def dependency_cycles(table: BufferTable, positions: Arrangement) -> tuple[int, int]:
+    """Mask of the discs on a dependency cycle among the discs not at goal, and the count of
+    such cycles (strongly connected components with a cycle).
 
     Disc ``j`` depends on ``i`` when ``i``'s current pose overlaps ``j``'s goal (``i`` must
     leave first).  A disc on a cycle of these dependencies cannot go straight to its goal in
-    any plan without some disc of the cycle being parked elsewhere first.
+    any plan without some disc of the cycle being parked elsewhere first, so the number of
+    components estimates how many more perturbations are needed.
     """
     n = table.n
     todo = [i for i in range(n) if positions[i] != n + i]
@@ -136,6 +139,7 @@ def cycle_objects(table: BufferTable, positions: Arrangement) -> int:
     stack: list[int] = []
     on: set[int] = set()
     out = 0
+    count = 0
     counter = 0
     for v0 in todo:
         if v0 in index:
@@ -165,12 +169,13 @@ def cycle_objects(table: BufferTable, positions: Arrangement) -> int:
                     if w == v:
                         break
                 if len(comp) > 1:
+                    count += 1
                     for w in comp:
                         out |= 1 << w
             if work:
                 u = work[-1][0]
                 low[u] = min(low[u], low[v])
-    return out
+    return out, count
 
 
 def _bits(mask: int) -> list[int]:
@@ -184,38 +189,35 @@ def _bits(mask: int) -> list[int]:
 
 def ranked_objects(table: BufferTable, positions: Arrangement) -> list[int]:
     """Discs not at goal: those on dependency cycles first, then by dependency degree."""
-    ring = cycle_objects(table, positions)
+    ring = dependency_cycles(table, positions)[0]
     objs = rank_objects(table, positions)
     return [o for o in objs if (ring >> o) & 1] + [o for o in objs if not (ring >> o) & 1]
-
-
-@dataclass
-class SuperNode:
-    """A super node: its root arrangement and the perturbations made on the way there."""
-
-    root: Arrangement
-    routes: RouteKey
-    level: int  # perturbations (buffer visits) so far
-    member: Arrangement  # its greedy execution
-
-
-@dataclass(order=True)
-class _Task:
-    key: tuple[int, ...]
-    node: SuperNode = field(compare=False)
-    tier: int = field(compare=False)
 
 
 @dataclass
 class InformedOptions:
     optimize: bool = False
     exhaust_level: bool = True
-    max_perturbations: int = 4
+    dive: bool = True
+    grace: float = 1.0
+    max_perturbations: int = 32
+    max_super_nodes: int = 200_000
     pruning: bool = True
 
 
+_CHUNK = 8  # choices tried per turn before the other queue gets its turn
+
+
 class SuperNodeSearch:
-    """The engine of ``informed``: super nodes in a priority queue, EDFS_DP to expand them.
+    """The engine of ``informed``: super nodes in priority queues, EDFS_DP to expand them.
+
+    Two queues share the super nodes.  The *level* queue is the paper's order (fewest
+    perturbations, then most discs at goal) and makes the plans it finds optimal in the search
+    space level by level; the *dive* queue (``dive``) prefers most discs at goal at any level,
+    so instances needing many buffers get a plan early.  They take turns, a few choices each.
+    Once a plan with ``p`` perturbations is known, only super nodes with fewer than ``p - 1``
+    are expanded; the plan is returned as soon as none is left (it is then the fewest this
+    search space allows), or, without ``optimize``, after ``grace`` times the time it took.
 
     Parameters
     ----------
@@ -236,58 +238,74 @@ class SuperNodeSearch:
         self.n = search.n
         self.table = search.table
         self.start: Arrangement = tuple(range(self.n))
-        self.heap: list[_Task] = []
+        self.node_routes: list[RouteKey] = []
+        self.node_level: list[int] = []
+        self.level_heap: list[tuple[int, ...]] = []
+        self.dive_heap: list[tuple[int, ...]] = []
+        self.cursors: dict[tuple[int, int], list[Any]] = {}
+        self.done: set[tuple[int, int]] = set()
         self.seq = itertools.count()
         self.seen: set[RouteKey] = set()
         self.best: list[Move] | None = None
         self.improvements: list[dict[str, Any]] = []
-        self.super_nodes = 0
         self.expansions = 0
 
+    @property
+    def super_nodes(self) -> int:
+        return len(self.node_routes)
+
     # ------------------------------------------------------------------ queueing
-    def queue(self, root: Arrangement, routes: RouteKey, level: int) -> None:
-        """Create the super node ``(root, routes)`` and queue its two tiers of choices."""
-        member = greedy_execution(self.search, root, route_dict(routes))
-        node = SuperNode(root, routes, level, member)
-        self.super_nodes += 1
+    def queue(self, routes: RouteKey, level: int) -> None:
+        """Create the super node with perturbations ``routes`` and queue its choices."""
+        if len(self.node_routes) >= self.opts.max_super_nodes:
+            return
+        member = greedy_execution(self.search, self.start, route_dict(routes))
         goals = at_goal(member, self.n)
+        cycles = dependency_cycles(self.table, member)[1]
+        nid = len(self.node_routes)
+        self.node_routes.append(routes)
+        self.node_level.append(level)
         seq = next(self.seq)
         later = level if self.opts.exhaust_level else level + 1
-        heapq.heappush(self.heap, _Task((level, 0, -goals, seq), node, 0))
-        heapq.heappush(self.heap, _Task((later, 1, -goals, seq), node, 1))
+        heapq.heappush(self.level_heap, (level, 0, cycles, -goals, seq, nid, 0))
+        heapq.heappush(self.level_heap, (later, 1, cycles, -goals, seq, nid, 1))
+        if self.opts.dive:
+            heapq.heappush(self.dive_heap, (level + cycles, cycles, -goals, seq, nid, 0))
 
-    def choices(self, task: _Task) -> list[tuple[int, int]]:
-        """The perturbations ``(o, b)`` of ``task``'s tier, best first.
+    def choices(self, nid: int, tier: int) -> list[tuple[int, int]]:
+        """The perturbations ``(o, b)`` of super node ``nid``'s tier, best first.
 
         Tier 0: the buffers each disc reaches at the root, by the paper's ranking, then those
         it reaches in the greedy execution; ordered by object rank + buffer rank.  Tier 1:
         every other candidate pose of every disc, in a seeded random order.
         """
-        node = task.node
         table = self.table
-        root, member = node.root, node.member
-        routes = route_dict(node.routes)
+        root = self.start
+        routes = route_dict(self.node_routes[nid])
+        member = greedy_execution(self.search, root, routes)
         objs = ranked_objects(table, root)
         informed: list[tuple[int, int, int, int]] = []
         seen: set[tuple[int, int]] = set()
         for i, o in enumerate(objs):
+            if o in routes:
+                continue  # a further visit of a perturbed disc: tier 1
             j = 0
             for arr in (root, member) if member != root else (root,):
-                if arr[o] != root[o] or (o in routes and arr is root):
-                    continue  # o moved on in the member / its own route decides where it is
+                if arr[o] != root[o]:
+                    continue  # o went on to its goal in the greedy execution
                 for b in table.rank(arr, o, reachable_only=True):
                     if (o, b) not in seen:
                         seen.add((o, b))
                         informed.append((i + j, i, o, b))
                         j += 1
         informed.sort()
-        if task.tier == 0:
+        if tier == 0:
             return [(o, b) for _, _, o, b in informed]
         rest = [
             (o, b)
             for o in range(self.n)
             for b in table.rank(root, o, reachable_only=False)
-            if (o, b) not in seen and b != root[o]
+            if (o, b) not in seen
         ]
         order = self.rng.permutation(len(rest))
         return [rest[k] for k in order]
@@ -303,43 +321,84 @@ class SuperNodeSearch:
             )
 
     def bound(self) -> int:
-        """Perturbation levels still worth expanding (fewer than the best plan's)."""
+        """Super nodes with this many perturbations or more cannot give a better plan."""
         cap = int(self.opts.max_perturbations)
         if self.best is not None:
             cap = min(cap, transfers_and_buffers(self.best, self.n)[1] - 1)
         return cap
 
-    def run(self, deadline: Deadline) -> bool:
-        """Search until solved (with ``optimize``: until nothing better is possible).
+    def step(self, heap: list[tuple[int, ...]], deadline: Deadline) -> bool:
+        """Try a few choices of the best task of ``heap``; ``True`` when a plan was found."""
+        entry = heapq.heappop(heap)
+        nid, tier = entry[-2], entry[-1]
+        level = self.node_level[nid]
+        if (nid, tier) in self.done or level >= self.bound():
+            return False
+        cursor = self.cursors.get((nid, tier))
+        if cursor is None:
+            cursor = self.cursors[(nid, tier)] = [self.choices(nid, tier), 0]
+            self.expansions += 1
+        todo, i = cursor
+        root, routes0 = self.start, self.node_routes[nid]
+        found = False
+        stop = min(i + _CHUNK, len(todo))
+        while i < stop:
+            o, b = todo[i]
+            i += 1
+            deadline.check()
+            routes = add_visit(routes0, o, b)
+            if routes in self.seen:
+                continue
+            self.seen.add(routes)
+            res = self.search.run(root, route_dict(routes), deadline)
+            if res.solved:
+                self.record(list(res.moves or []), deadline.elapsed())
+                found = True
+                i = len(todo)  # every other choice here needs as many transfers
+                break
+            if level + 1 < self.bound():
+                self.queue(routes, level + 1)
+        cursor[1] = i
+        if i >= len(todo):
+            self.done.add((nid, tier))
+            del self.cursors[(nid, tier)]
+        else:
+            heapq.heappush(heap, entry)
+        return found
 
-        Returns ``True`` when the search space was exhausted; raises ``DeadlineExceeded``.
+    def optimal(self) -> bool:
+        """No queued super node can still beat the best plan."""
+        bound = self.bound()
+        return not self.level_heap or self.level_heap[0][0] >= bound
+
+    def run(self, deadline: Deadline) -> bool:
+        """Search until a plan is found and kept (see the class docstring).
+
+        Returns ``True`` when the search space (up to the bound) was exhausted; raises
+        ``DeadlineExceeded`` when time runs out.
         """
         res = self.search.run(self.start, None, deadline)
         if res.solved:
             self.record(list(res.moves or []), deadline.elapsed())
             return True
         self.seen.add(())
-        self.queue(self.start, (), 0)
-        while self.heap:
-            task = heapq.heappop(self.heap)
-            node = task.node
-            if node.level >= self.bound():
-                continue
-            self.expansions += 1
-            for o, b in self.choices(task):
-                deadline.check()
-                routes = add_visit(node.routes, o, b)
-                if routes in self.seen:
-                    continue
-                self.seen.add(routes)
-                res = self.search.run(node.root, route_dict(routes), deadline)
-                if res.solved:
-                    self.record(list(res.moves or []), deadline.elapsed())
-                    if not self.opts.optimize:
-                        return False
-                    break  # every other choice here needs as many transfers
-                if node.level + 1 < self.bound():
-                    self.queue(node.root, routes, node.level + 1)
+        self.queue((), 0)
+        turn = 0
+        grace_end = math.inf
+        while self.level_heap or (self.best is None and self.dive_heap):
+            use_dive = self.best is None and self.dive_heap and (turn % 2 or not self.level_heap)
+            turn += 1
+            if self.step(self.dive_heap if use_dive else self.level_heap, deadline):
+                if self.optimal():
+                    return True
+                if not self.opts.optimize:
+                    spent = deadline.elapsed()
+                    grace_end = min(grace_end, spent * (1.0 + self.opts.grace))
+            if self.best is not None:
+                if self.optimal():
+                    return True
+                if deadline.elapsed() >= grace_end:
+                    return False
         return True
 
 
@@ -362,9 +421,14 @@ class Informed(Planner):
         opts: InformedOptions = self.options
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
+        inner = deadline
+        if opts.optimize and math.isfinite(deadline.at):
+            # keep time for turning the best plan into paths and checking it
+            reserve = min(0.5 * deadline.remaining(), 0.05 + 0.01 * problem.n)
+            inner = Deadline(deadline.at - reserve, deadline.started)
         timed_out = False
         try:
-            exhausted = engine.run(deadline)
+            exhausted = engine.run(inner)
         except DeadlineExceeded:
             timed_out, exhausted = True, False
         stats = search.stats() | {
