@@ -179,6 +179,72 @@ class SearchResult:
             yield self.arrangement(state), self.moves_to(state)
 
 
+class _BitQuery:
+    """The region graph's query, answered with face bit sets (same answers, fewer steps).
+
+    Faces blocked by ``occupied`` are the OR of each occupied pose's face set; the search then
+    grows the reached set layer by layer with precomputed neighbour masks.  ``touched`` is the
+    OR of the labels along one shortest walk; on failure ``blockers`` is the part of
+    ``occupied`` covering the blocked faces around the reached region (they alone seal it).
+    """
+
+    def __init__(self, graph: Any) -> None:
+        labels = [int(x) for x in graph.labels]
+        self.labels = labels
+        self.pose_face = [int(f) for f in graph.pose_face]
+        self.neigh = [sum(1 << g for g in nb) for nb in graph.neighbors]
+        cover = [0] * int(graph.n_poses)
+        for f, lab in enumerate(labels):
+            for p in _bits(lab):
+                cover[p] |= 1 << f
+        self.cover = cover
+
+    def __call__(
+        self, a: int, b: int, occupied: int
+    ) -> tuple[bool, tuple[int, ...] | None, int, int]:
+        fs, fd = self.pose_face[a], self.pose_face[b]
+        if fs < 0 or fd < 0:
+            return False, None, 0, 0
+        labels = self.labels
+        hit = (labels[fs] | labels[fd]) & occupied
+        if hit:
+            return False, None, 0, hit
+        if fs == fd:
+            return True, (fs,), labels[fs], 0
+        cover, neigh = self.cover, self.neigh
+        blocked = 0
+        for p in _bits(occupied):
+            blocked |= cover[p]
+        target = 1 << fd
+        reach = frontier = 1 << fs
+        layers = [frontier]
+        seen_nb = 0
+        while frontier:
+            nb = 0
+            for f in _bits(frontier):
+                nb |= neigh[f]
+            seen_nb |= nb
+            new = nb & ~reach & ~blocked
+            if new & target:
+                walk = [fd]
+                touched = labels[fd]
+                cur = fd
+                for layer in reversed(layers):
+                    cand = neigh[cur] & layer
+                    cur = (cand & -cand).bit_length() - 1
+                    walk.append(cur)
+                    touched |= labels[cur]
+                walk.reverse()
+                return True, tuple(walk), touched, 0
+            reach |= new
+            frontier = new
+            layers.append(new)
+        blockers = 0
+        for f in _bits(seen_nb & blocked):
+            blockers |= labels[f]
+        return False, None, 0, blockers & occupied
+
+
 class MonotoneSearch:
     """DFS_DP over arrangements with routed discs; see the module docstring for the rules.
 
@@ -211,14 +277,23 @@ class MonotoneSearch:
         ]
         self._ok: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
         self._fail: dict[int, list[int]] = {}
+        self._ok_pair: dict[int, tuple[int, tuple[int, ...] | None]] = {}
         self.queries = 0
         self.path_hits = 0
         self.block_hits = 0
         self.query_seconds = 0.0
+        # the real region graph has neighbours: answer its queries with bit sets
+        self._query = _BitQuery(graph) if hasattr(graph, "neighbors") else self._graph_query
+
+    def _graph_query(
+        self, a: int, b: int, occupied: int
+    ) -> tuple[bool, tuple[int, ...] | None, int, int]:
+        q = self.graph.query(a, b, occupied)
+        return bool(q.ok), q.walk, int(q.touched), int(q.blockers)
 
     # ------------------------------------------------------------------ queries + caches
     def clear(
-        self, a: int, b: int, occupied: int, use_blockers: bool = True
+        self, a: int, b: int, occupied: int, use_blockers: bool = True, remember: bool = True
     ) -> tuple[int, tuple[int, ...] | None] | None:
         """``(touched, walk)`` of a walk for a disc from ``a`` to ``b`` avoiding ``occupied``.
 
@@ -241,11 +316,13 @@ class MonotoneSearch:
                         self.block_hits += 1
                         return None
         t0 = time.perf_counter()
-        q = self.graph.query(a, b, occupied)
+        ok, walk, touched, blockers = self._query(a, b, occupied)
         self.query_seconds += time.perf_counter() - t0
         self.queries += 1
-        if q.ok:
-            hit = (int(q.touched), None if q.walk is None else tuple(q.walk))
+        if ok:
+            hit = (touched, None if walk is None else tuple(walk))
+            if not remember:
+                return hit
             if oks is None:
                 self._ok[key] = [hit]
             else:
@@ -254,9 +331,23 @@ class MonotoneSearch:
             return hit
         if use_blockers:
             fails = self._fail.setdefault(key, [])
-            fails.insert(0, int(q.blockers) & occupied)
+            fails.insert(0, blockers & occupied)
             del fails[_MAX_CACHED:]
         return None
+
+    def clear_pair(
+        self, a: int, b: int, occupied: int, p: int
+    ) -> tuple[int, tuple[int, ...] | None] | None:
+        """:meth:`clear` for a pairwise test (pose ``p`` added): its own one-walk cache slot."""
+        key = (a * self._np + b) * self._np + p
+        hit = self._ok_pair.get(key)
+        if hit is not None and not hit[0] & occupied:
+            self.path_hits += 1
+            return hit
+        hit = self.clear(a, b, occupied, remember=False)
+        if hit is not None:
+            self._ok_pair[key] = hit
+        return hit
 
     # ------------------------------------------------------------------ the search
     def search(
@@ -359,77 +450,39 @@ class MonotoneSearch:
             result.moves = []
             return finish("solved")
 
-        # ---- root analysis (pruning): precedence closure, pairwise fixed point, C_e
-        certain = [0] * n_events
+        # ---- root: precedences (rule 1), then the fixed point of rule 2 (pruning only)
         order = [e for e in range(n_events) if not (root >> e) & 1]
+        prop: _Propagator | None = None
+        node_data: tuple[list[int], list[int], list[int], list[int]] | None = None
         if prune:
+            prop = _Propagator(self, route_of, event_ids, src, dst, pred, deadline)
             try:
-                analysis = _RootAnalysis(self, route_of, event_ids, src, dst, pred, deadline, root)
-                analysis.run()
-            except _Infeasible as err:
+                node_data = prop.root(root)
+            except _Dead as err:
                 return finish("exhausted", str(err))
             except _Timeout:
                 return finish("timeout")
-            pred = analysis.pred
-            certain = analysis.certain
-            order = analysis.move_order(order)
+            order = prop.move_order(order, node_data)
 
         # ---- the DFS
-        final_mask = (1 << n) - 1  # ids < n are last events
-        last_dst = [0] * n_events
-        for e in range(n_events):
-            last_dst[e] = dst[e] if e < n else -1
-        # routed objects (K_o >= 2) for the dynamic part of the dead test
-        routed = [o for o in range(n) if len(event_ids[o]) >= 2]
         clear = self.clear
         at = deadline.at
-        nodes = 0
         max_nodes = max_nodes if max_nodes is not None else -1
+        static_pred = pred
 
-        def held_final(state: int) -> int:
-            mask = 0
-            for e in _bits(state & final_mask):
-                mask |= 1 << route_of[e][-1]
-            return mask
+        # stack frames: [state, occupied, node data (pruning), candidates, index]
+        def candidates(state: int, pr: list[int]) -> list[int]:
+            return [e for e in order if not (state >> e) & 1 and not pr[e] & ~state]
 
-        def dynamic_certain(state: int, e: int) -> int:
-            """Poses of routed discs at a buffer whose next event is forced after ``e``."""
-            mask = 0
-            for j in routed:
-                if j == ev_obj[e]:
-                    continue
-                ids = event_ids[j]
-                done = sum(1 for x in ids if (state >> x) & 1)
-                if 0 < done < len(ids) and (pred[ids[done]] >> e) & 1:
-                    mask |= 1 << route_of[j][done]
-            return mask
-
-        def dead(state: int, finals: int) -> bool:
-            for e in _bits(full & ~state):
-                if time.perf_counter() >= at:
-                    return False  # the main loop reports the timeout
-                lb = certain[e] | finals
-                if routed:
-                    lb |= dynamic_certain(state, e)
-                if clear(src[e], dst[e], lb & ~(1 << src[e])) is None:
-                    return True
-            return False
-
-        if prune and dead(root, held_final(root)):
-            return finish("exhausted", "dead at the root: some move fails whatever happens")
-
-        # stack frames: [state, occupied, finals, candidates, index]
-        def candidates(state: int) -> list[int]:
-            return [e for e in order if not (state >> e) & 1 and not pred[e] & ~state]
-
-        stack: list[list[Any]] = [[root, occ0, held_final(root), candidates(root), 0]]
+        root_pred = node_data[0] if node_data is not None else static_pred
+        stack: list[list[Any]] = [[root, occ0, node_data, candidates(root, root_pred), 0]]
         nodes = 1
         while stack:
             if time.perf_counter() >= at:
                 result.nodes = nodes
                 return finish("timeout")
             frame = stack[-1]
-            state, occ, finals, cands, i = frame
+            state, occ, data, cands, i = frame
             if i >= len(cands):
                 stack.pop()
                 continue
@@ -448,14 +501,21 @@ class MonotoneSearch:
                 result.moves = result.moves_to(full)
                 result.nodes = nodes
                 return finish("solved")
-            child_finals = finals | (1 << b) if last_dst[e] >= 0 else finals
-            if prune and dead(child, child_finals):
-                continue
+            child_data = None
+            if prop is not None:
+                try:
+                    child_data = prop.advance(child, e, data)  # type: ignore[arg-type]
+                except _Dead:
+                    continue
+                except _Timeout:
+                    result.nodes = nodes
+                    return finish("timeout")
             nodes += 1
             if nodes == max_nodes:
                 result.nodes = nodes
                 return finish("budget")
-            stack.append([child, occ_wo | (1 << b), child_finals, candidates(child), 0])
+            child_pred = child_data[0] if child_data is not None else static_pred
+            stack.append([child, occ_wo | (1 << b), child_data, candidates(child, child_pred), 0])
         result.nodes = nodes
         return finish("exhausted", "search space exhausted")
 
@@ -464,8 +524,22 @@ class _Timeout(Exception):
     pass
 
 
-class _RootAnalysis:
-    """Forced precedences (transitively closed), the pairwise fixed point and ``C_e``."""
+class _Dead(Exception):
+    """A rule proved that no plan exists from the current state (the message says which)."""
+
+
+class _Propagator:
+    """Rules 1-3 kept to a fixed point along the DFS, incrementally.
+
+    Per search node it keeps four lists indexed by event: ``pred``/``succ`` (bit masks of the
+    events forced before / after, transitively closed), ``cert`` (poses certainly held by
+    other discs when the event happens: discs at their final pose, discs whose interval at
+    that time the precedences fix) and ``tmask`` (union of the ``touched`` masks of the walks
+    that last proved the event's query and its pairwise tests; while no new certain pose
+    falls on it, nothing about the event can have changed).  A child copies the lists,
+    applies its move and re-runs rule 2 only for the events whose ``cert`` gained a pose on
+    their ``tmask``.  Any contradiction (a cycle, a failed query) raises :class:`_Dead`.
+    """
 
     def __init__(
         self,
@@ -476,74 +550,124 @@ class _RootAnalysis:
         dst: list[int],
         pred: list[int],
         deadline: Deadline,
-        root: int,
     ) -> None:
         self.s = search
         self.route_of = route_of
         self.event_ids = event_ids
         self.src = src
         self.dst = dst
-        self.pred = list(pred)
+        self.pred0 = pred
         self.n_events = len(src)
-        self.succ = [0] * self.n_events
-        for e in range(self.n_events):
-            for x in _bits(self.pred[e]):
-                self.succ[x] |= 1 << e
-        self.deadline = deadline
-        self.root = root
+        self.at = deadline.at
         self.obj_mask = [sum(1 << e for e in ids) for ids in event_ids]
+        self.n_ev = [len(ids) for ids in event_ids]
         self.ev_obj = [0] * self.n_events
+        self.ev_rank = [0] * self.n_events
         for o, ids in enumerate(event_ids):
-            for e in ids:
+            for k, e in enumerate(ids, start=1):
                 self.ev_obj[e] = o
-        self.certain = [0] * self.n_events
-        self.touched = [0] * self.n_events
-        self.added = 0
+                self.ev_rank[e] = k
+        # holders[p]: (object, interval) pairs whose pose is p
+        self.holders: dict[int, list[tuple[int, int]]] = {}
+        for o, r in enumerate(route_of):
+            for k, p in enumerate(r):
+                self.holders.setdefault(p, []).append((o, k))
+        self.held_mask = 0
+        for p in self.holders:
+            self.held_mask |= 1 << p
+        self.root_touched: list[int] = [0] * self.n_events
+        # working references of the node being processed
+        self.state = 0
+        self.pred: list[int] = []
+        self.succ: list[int] = []
+        self.cert: list[int] = []
+        self.tmask: list[int] = []
+        self.queue: list[int] = []
+        self.inq = 0
+
+    # ------------------------------------------------------------------ helpers
+    def _range(self, e: int, j: int) -> tuple[int, int]:
+        """Interval indices of object ``j`` still possible when event ``e`` happens."""
+        mask = self.obj_mask[j]
+        lo = max((self.state & mask).bit_count(), (self.pred[e] & mask).bit_count())
+        hi = self.n_ev[j] - (self.succ[e] & mask).bit_count()
+        return lo, hi
+
+    def _update_cert(self, z: int, j: int) -> None:
+        if j == self.ev_obj[z] or (self.state >> z) & 1:
+            return
+        lo, hi = self._range(z, j)
+        if lo > hi:
+            raise _Dead(f"object {j} has no interval left for move {z}")
+        if lo == hi:
+            bit = 1 << self.route_of[j][lo]
+            if not self.cert[z] & bit:
+                self.cert[z] |= bit
+                if self.tmask[z] & bit and not (self.inq >> z) & 1:
+                    self.inq |= 1 << z
+                    self.queue.append(z)
 
     def add(self, x: int, y: int) -> None:
-        """Record that event ``x`` must happen before event ``y`` (closed transitively)."""
-        pred, succ = self.pred, self.succ
+        """Event ``x`` must happen before event ``y`` (closed transitively, certs updated)."""
+        state, pred, succ = self.state, self.pred, self.succ
+        if (state >> x) & 1:
+            return
+        if (state >> y) & 1:
+            raise _Dead(f"move {x} would have to precede move {y}, which is done")
         if (pred[y] >> x) & 1:
             return
         if x == y or (pred[x] >> y) & 1:
-            raise _Infeasible(f"precedence cycle through moves {x} and {y}")
+            raise _Dead(f"precedence cycle through moves {x} and {y}")
         before = pred[x] | (1 << x)
         after = succ[y] | (1 << y)
+        ev_obj = self.ev_obj
         for z in _bits(after):
-            pred[z] |= before
-        for z in _bits(before):
-            succ[z] |= after
-        self.added += 1
+            new = before & ~pred[z]
+            if new:
+                pred[z] |= new
+                seen = 0
+                for u in _bits(new & ~state):
+                    j = ev_obj[u]
+                    if not (seen >> j) & 1:
+                        seen |= 1 << j
+                        self._update_cert(z, j)
+        for z in _bits(before & ~state):
+            new = after & ~succ[z]
+            if new:
+                succ[z] |= new
+                seen = 0
+                for v in _bits(new):
+                    j = ev_obj[v]
+                    if not (seen >> j) & 1:
+                        seen |= 1 << j
+                        self._update_cert(z, j)
 
     def _precede_interval(self, o: int, k: int, j: int, m: int) -> None:
         """Interval ``k`` of object ``o`` must end before interval ``m`` of ``j`` begins."""
         ids_o, ids_j = self.event_ids[o], self.event_ids[j]
         if k >= len(ids_o) or m == 0:
-            raise _Infeasible(
+            raise _Dead(
                 f"objects {o} and {j} would have to hold overlapping poses "
                 f"{self.route_of[o][k]} and {self.route_of[j][m]} at once"
             )
         self.add(ids_o[k], ids_j[m - 1])
 
-    def overlaps(self) -> None:
+    def _overlaps(self) -> None:
         """Rule 1: forced orders of overlapping intervals."""
         overlap = self.s._overlap
-        holders: dict[int, list[tuple[int, int]]] = {}
-        for o, r in enumerate(self.route_of):
-            for k, p in enumerate(r):
-                holders.setdefault(p, []).append((o, k))
-        for o, r in enumerate(self.route_of):
+        route_of = self.route_of
+        for o, r in enumerate(route_of):
             last_o = len(r) - 1
             for k, p in enumerate(r):
-                for q in _bits(overlap[p]):
-                    for j, m in holders.get(q, ()):
+                for q in _bits(overlap[p] & self.held_mask):
+                    for j, m in self.holders[q]:
                         if j <= o:
                             continue
-                        last_j = len(self.route_of[j]) - 1
+                        last_j = len(route_of[j]) - 1
                         a_first = k == 0 or m == last_j  # o's interval goes first
                         b_first = m == 0 or k == last_o  # j's interval goes first
                         if a_first and b_first:
-                            raise _Infeasible(
+                            raise _Dead(
                                 f"objects {o} and {j} would have to hold overlapping poses "
                                 f"{p} and {q} at once"
                             )
@@ -552,72 +676,116 @@ class _RootAnalysis:
                         elif b_first:
                             self._precede_interval(j, m, o, k)
 
-    def _range(self, e: int, j: int) -> tuple[int, int]:
-        """Interval indices of ``j`` still possible when event ``e`` happens."""
-        mask = self.obj_mask[j]
-        lo = (self.pred[e] & mask).bit_count()
-        hi = len(self.event_ids[j]) - (self.succ[e] & mask).bit_count()
-        return lo, hi
-
-    def _certain(self, e: int) -> int:
-        o = self.ev_obj[e]
-        mask = 0
-        for j, r in enumerate(self.route_of):
-            if j == o:
-                continue
-            lo, hi = self._range(e, j)
-            if lo == hi:
-                mask |= 1 << r[lo]
-        return mask
-
-    def pairwise(self) -> None:
-        """Rule 2: pairwise path tests forcing orders, repeated to a fixed point."""
+    def _process(self, e: int) -> None:
+        """Rule 3 (the event's query with the certain poses) and rule 2 for event ``e``."""
         s = self.s
-        events = [e for e in range(self.n_events) if not (self.root >> e) & 1]
-        changed = True
-        while changed:
-            changed = False
-            for e in events:
-                if time.perf_counter() >= self.deadline.at:
-                    raise _Timeout
-                o, a, b = self.ev_obj[e], self.src[e], self.dst[e]
-                base = self._certain(e) & ~(1 << a)
-                self.certain[e] = base
-                hit = s.clear(a, b, base)
-                if hit is None:
-                    raise _Infeasible(
-                        f"object {o} cannot move from pose {a} to pose {b} even with only "
-                        "the discs certain at that time in place"
-                    )
-                touched = hit[0]
-                self.touched[e] = touched
-                for j, r in enumerate(self.route_of):
-                    if j == o:
-                        continue
-                    lo, hi = self._range(e, j)
-                    if lo == hi:
-                        continue
-                    p = r[lo]
-                    if (touched >> p) & 1 and (p == a or s.clear(a, b, base | (1 << p)) is None):
-                        self.add(self.event_ids[j][lo], e)  # j leaves r[lo] before e
-                        changed = True
-                        lo += 1
-                    if lo < hi:
-                        p = r[hi]
-                        if (touched >> p) & 1 and (
-                            p == a or s.clear(a, b, base | (1 << p)) is None
-                        ):
-                            self.add(e, self.event_ids[j][hi - 1])  # e before j enters r[hi]
-                            changed = True
-        for e in events:
-            self.certain[e] = self._certain(e) & ~(1 << self.src[e])
+        o, a, b = self.ev_obj[e], self.src[e], self.dst[e]
+        base = self.cert[e]
+        if (base >> a) & 1:
+            raise _Dead(f"pose {a} is certainly taken by another disc when object {o} leaves it")
+        hit = s.clear(a, b, base)
+        if hit is None:
+            raise _Dead(
+                f"object {o} cannot move from pose {a} to pose {b} even with only the discs "
+                "certain at that time in place"
+            )
+        touched = hit[0]
+        tmask = touched
+        holders = self.holders
+        for p in _bits(touched & self.held_mask):
+            for j, m in holders[p]:
+                if j == o:
+                    continue
+                lo, hi = self._range(e, j)
+                if lo >= hi or (m != lo and m != hi):
+                    continue
+                if p == a:
+                    failed = True
+                else:
+                    test = s.clear_pair(a, b, base | (1 << p), p)
+                    failed = test is None
+                    if not failed:
+                        tmask |= test[0]  # type: ignore[index]
+                if not failed:
+                    continue
+                if m == lo:
+                    self.add(self.event_ids[j][lo], e)  # j leaves pose p before e
+                else:
+                    self.add(e, self.event_ids[j][hi - 1])  # e before j enters pose p
+                base = self.cert[e]
+        self.tmask[e] = tmask
+        if self.root_touched[e] == 0:
+            self.root_touched[e] = touched
 
-    def run(self) -> None:
-        self.overlaps()
-        self.pairwise()
+    def _run_queue(self) -> None:
+        queue = self.queue
+        while queue:
+            if time.perf_counter() >= self.at:
+                raise _Timeout
+            e = queue.pop()
+            self.inq &= ~(1 << e)
+            if not (self.state >> e) & 1:
+                self._process(e)
 
-    def move_order(self, events: list[int]) -> list[int]:
+    # ------------------------------------------------------------------ entry points
+    def root(self, state: int) -> tuple[list[int], list[int], list[int], list[int]]:
+        """Rules 1 and 2 at the root; the node data of the root."""
+        n_events = self.n_events
+        self.state = state
+        self.pred = list(self.pred0)
+        self.succ = [0] * n_events
+        for e in range(n_events):
+            for x in _bits(self.pred[e]):
+                self.succ[x] |= 1 << e
+        self.cert = [0] * n_events
+        self.tmask = [0] * n_events
+        self.queue, self.inq = [], 0
+        self._overlaps()
+        for e in range(n_events):
+            if (state >> e) & 1:
+                continue
+            for j in range(len(self.route_of)):
+                self._update_cert(e, j)
+        remaining = [e for e in range(n_events) if not (state >> e) & 1]
+        self.queue = list(reversed(remaining))
+        self.inq = sum(1 << e for e in remaining)
+        self._run_queue()
+        return self.pred, self.succ, self.cert, self.tmask
+
+    def advance(
+        self, child: int, e: int, data: tuple[list[int], list[int], list[int], list[int]]
+    ) -> tuple[list[int], list[int], list[int], list[int]]:
+        """The node data of ``child`` = parent + event ``e``; raises :class:`_Dead`."""
+        self.state = child
+        self.pred = list(data[0])
+        self.succ = list(data[1])
+        self.cert = cert = list(data[2])
+        self.tmask = tmask = list(data[3])
+        self.queue, self.inq = [], 0
+        j = self.ev_obj[e]
+        k = self.ev_rank[e]
+        bit = 1 << self.route_of[j][k]
+        final = k == self.n_ev[j]
+        mask_j = self.obj_mask[j]
+        queue = self.queue
+        remaining = ((1 << self.n_events) - 1) & ~child & ~mask_j
+        for z in _bits(remaining):
+            if cert[z] & bit:
+                continue
+            if not final and self.n_ev[j] - (self.succ[z] & mask_j).bit_count() != k:
+                continue
+            cert[z] |= bit
+            if tmask[z] & bit:
+                queue.append(z)
+                self.inq |= 1 << z
+        self._run_queue()
+        return self.pred, self.succ, cert, tmask
+
+    def move_order(
+        self, events: list[int], data: tuple[list[int], list[int], list[int], list[int]]
+    ) -> list[int]:
         """Rule 4: fewest other paths blocked by the destination, most freed by the source."""
+        touched = self.root_touched
         score = {}
         for e in events:
             a, b = self.src[e], self.dst[e]
@@ -625,8 +793,8 @@ class _RootAnalysis:
             for f in events:
                 if self.ev_obj[f] == self.ev_obj[e]:
                     continue
-                t = self.touched[f]
+                t = touched[f]
                 blocks += (t >> b) & 1
                 frees += (t >> a) & 1
-            score[e] = (blocks - frees, self.pred[e].bit_count(), e)
+            score[e] = (blocks - frees, data[0][e].bit_count(), e)
         return sorted(events, key=score.__getitem__)
