@@ -31,4 +31,5 @@ from rearrange.planners import (
     dfs_dp,  # noqa: F401
     edfs_dp,  # noqa: F401
     informed,  # noqa: F401
+    rrt,  # noqa: F401
 )

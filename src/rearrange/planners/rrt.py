@@ -1,0 +1,274 @@
+"""The paper's RRT-style baselines for non-monotone instances.
+
+``rrt_mrs``, ``rrt_fmrs``, ``rrt_dfs_dp``
+    Grow a tree over arrangements from the start, RRT-like: each iteration picks a tree node
+    at random, perturbs a random disc that is not at its goal onto a random buffer it can
+    reach (a candidate buffer, or a start or goal nobody occupies), and asks the local
+    planner (mRS, fmRS or DFS_DP) for a monotone plan from the new arrangement to the goal.
+    The new arrangement, and the arrangements the local planner reached on the way, join the
+    tree.  The first plan found is returned: these baselines look for feasibility, not
+    quality, which is why they use more buffers than the informed search.
+``supernode_rrt``
+    The same growth over *super nodes* (see :mod:`rearrange.planners.informed`): pick a super
+    node at random, add a random perturbation (random disc, random candidate pose) and call
+    EDFS_DP from its root; a failure adds the new super node.
+
+None of them is exhaustive: they stop with ``timeout`` when no plan is found in time.  All
+randomness comes from the planner's seeded generator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
+from rearrange.planners.edfs_dp import RoutedSearch
+from rearrange.planners.informed import Arrangement, RouteKey, add_visit, route_dict
+
+if TYPE_CHECKING:
+    from rearrange.problem import Problem
+
+#: A local planner: ``(arrangement, deadline) -> (moves to the goal | None, reached)`` where
+#: ``reached`` lists arrangements it reached from ``arrangement``, each with the moves there.
+LocalPlanner = Callable[
+    [Arrangement, Deadline], tuple[list[Move] | None, list[tuple[Arrangement, list[Move]]]]
+]
+
+_REACHED_KEPT = 16  # arrangements of a failed local search added to the tree
+
+
+class ArrangementTree:
+    """Arrangements reached so far, each with its parent and the moves from it."""
+
+    def __init__(self, start: Arrangement) -> None:
+        self.parent: dict[Arrangement, tuple[Arrangement, tuple[Move, ...]] | None] = {start: None}
+        self.order: list[Arrangement] = [start]
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    def add(self, parent: Arrangement, moves: list[Move]) -> Arrangement | None:
+        """Add where ``moves`` lead from ``parent``; ``None`` when it was already known."""
+        pos = list(parent)
+        for m in moves:
+            pos[m.obj] = m.dst
+        key = tuple(pos)
+        if key in self.parent:
+            return None
+        self.parent[key] = (parent, tuple(moves))
+        self.order.append(key)
+        return key
+
+    def moves_to(self, key: Arrangement) -> list[Move]:
+        chunks = []
+        link = self.parent[key]
+        while link is not None:
+            key, moves = link
+            chunks.append(moves)
+            link = self.parent[key]
+        return [m for chunk in reversed(chunks) for m in chunk]
+
+
+def dfs_dp_local(search: RoutedSearch) -> LocalPlanner:
+    """DFS_DP (the monotone core) as a local planner."""
+
+    def local(arr: Arrangement, deadline: Deadline):
+        res = search.run(arr, None, deadline)
+        if res.solved:
+            return list(res.moves or []), []
+        reached = []
+        for state in res.states()[1 : _REACHED_KEPT + 1]:
+            reached.append((res.arrangement(state), res.moves_to(state)))
+        return None, reached
+
+    return local
+
+
+def _monotone_local(name: str, search: RoutedSearch) -> LocalPlanner:
+    """mRS or fmRS from an arbitrary arrangement (their modules provide ``local_plan``)."""
+    import importlib
+
+    module = importlib.import_module(f"rearrange.planners.{name}")
+    fn = module.local_plan
+
+    def local(arr: Arrangement, deadline: Deadline):
+        moves, reached = fn(search.problem, search.graph, arr, deadline)
+        search.searches += 1
+        return moves, list(reached)[:_REACHED_KEPT]
+
+    return local
+
+
+def random_perturbation(
+    search: RoutedSearch, arr: Arrangement, rng: np.random.Generator
+) -> Move | None:
+    """A random disc not at goal moved to a random free pose it can reach now, if any."""
+    n = search.n
+    table = search.table
+    todo = [o for o in range(n) if arr[o] != n + o]
+    for k in rng.permutation(len(todo)):
+        o = todo[int(k)]
+        occ = table.occupied(arr, o)
+        reach = search.graph.reachable_poses(arr[o], occ)
+        cands = [
+            p
+            for p in range(search.problem.n_poses)
+            if p != arr[o] and p != n + o and (reach >> p) & 1 and table.is_free(p, occ)
+        ]
+        if not cands:
+            continue
+        b = cands[int(rng.integers(len(cands)))]
+        hit = search.core.clear(arr[o], b, occ)
+        if hit is not None:
+            return Move(o, arr[o], b, hit[1])
+    return None
+
+
+def grow_tree(
+    search: RoutedSearch, local: LocalPlanner, deadline: Deadline, rng: np.random.Generator
+) -> tuple[list[Move] | None, dict[str, Any]]:
+    """The RRT-like loop; returns the plan (or ``None`` on timeout) and statistics."""
+    start = tuple(range(search.n))
+    tree = ArrangementTree(start)
+    iterations = 0
+    try:
+        moves, reached = local(start, deadline)
+        if moves is not None:
+            return moves, {"tree_nodes": 1, "iterations": 0}
+        for _arr, path in reached:
+            tree.add(start, path)
+        while True:
+            deadline.check()
+            iterations += 1
+            node = tree.order[int(rng.integers(len(tree)))]
+            move = random_perturbation(search, node, rng)
+            if move is None:
+                continue
+            child = tree.add(node, [move])
+            if child is None:
+                continue
+            moves, reached = local(child, deadline)
+            if moves is not None:
+                return tree.moves_to(child) + moves, {
+                    "tree_nodes": len(tree),
+                    "iterations": iterations,
+                }
+            for _arr, path in reached:
+                tree.add(child, path)
+    except DeadlineExceeded:
+        return None, {"tree_nodes": len(tree), "iterations": iterations}
+
+
+@dataclass
+class RrtOptions:
+    pass
+
+
+class _RrtBase(Planner):
+    local_name: str = "dfs_dp"
+    Options = RrtOptions
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        search = RoutedSearch(problem, problem.graph(deadline))
+        if self.local_name == "dfs_dp":
+            local = dfs_dp_local(search)
+        else:
+            try:
+                local = _monotone_local(self.local_name, search)
+            except (ImportError, AttributeError) as err:
+                return PlannerResult(
+                    Status.ERROR, message=f"local planner {self.local_name} unavailable: {err}"
+                )
+        moves, stats = grow_tree(search, local, deadline, rng)
+        stats = search.stats() | stats
+        if moves is None:
+            return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
+        return PlannerResult(Status.SOLVED, moves=moves, stats=stats)
+
+
+_RRT_CAPS = Capabilities(
+    monotone_only=False,
+    complete=False,
+    optimal=False,
+    notes="random tree over arrangements; never proves infeasibility (times out instead)",
+)
+
+
+@register
+class RrtDfsDp(_RrtBase):
+    """RRT-like search over arrangements with DFS_DP as the local planner."""
+
+    name = "rrt_dfs_dp"
+    summary = "RRT-like growth over arrangements, DFS_DP local planner (paper's baseline)"
+    capabilities = _RRT_CAPS
+    local_name = "dfs_dp"
+
+
+@register
+class RrtMrs(_RrtBase):
+    """RRT-like search over arrangements with mRS as the local planner."""
+
+    name = "rrt_mrs"
+    summary = "RRT-like growth over arrangements, mRS local planner (paper's baseline)"
+    capabilities = _RRT_CAPS
+    local_name = "mrs"
+
+
+@register
+class RrtFmrs(_RrtBase):
+    """RRT-like search over arrangements with fmRS as the local planner."""
+
+    name = "rrt_fmrs"
+    summary = "RRT-like growth over arrangements, fmRS local planner (paper's baseline)"
+    capabilities = _RRT_CAPS
+    local_name = "fmrs"
+
+
+@register
+class SuperNodeRrt(Planner):
+    """Random super node, random perturbation, EDFS_DP from its root (paper's baseline)."""
+
+    name = "supernode_rrt"
+    summary = "random super node + random perturbation, EDFS_DP local planner (paper's baseline)"
+    capabilities = _RRT_CAPS
+    Options = RrtOptions
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        search = RoutedSearch(problem, problem.graph(deadline))
+        n = search.n
+        nodes: list[RouteKey] = [()]
+        seen: set[RouteKey] = {()}
+        iterations = 0
+        found: list[Move] | None = None
+        try:
+            res = search.run(None, None, deadline)
+            if res.solved:
+                found = list(res.moves or [])
+            while found is None:
+                deadline.check()
+                iterations += 1
+                routes0 = nodes[int(rng.integers(len(nodes)))]
+                o = int(rng.integers(n))
+                b = int(rng.integers(search.problem.n_poses))
+                if b == n + o or b == o:
+                    continue
+                routes = add_visit(routes0, o, b)
+                if routes in seen:
+                    continue
+                seen.add(routes)
+                res = search.run(None, route_dict(routes), deadline)
+                if res.solved:
+                    found = list(res.moves or [])
+                else:
+                    nodes.append(routes)
+        except DeadlineExceeded:
+            pass
+        stats = search.stats() | {"super_nodes": len(nodes), "iterations": iterations}
+        if found is None:
+            return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
+        return PlannerResult(Status.SOLVED, moves=found, stats=stats)
