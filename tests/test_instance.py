@@ -65,6 +65,7 @@ def test_round_trip_through_json_is_identical(tmp_path: Path) -> None:
         ('{"radius": NaN}', "NaN is not a finite number"),
         ('{"radius": Infinity}', "Infinity is not a finite number"),
         ("[1, 2]", "must be a JSON object, got list"),
+        (json.dumps(BASE).replace('"radius": 1', '"radius": 1e400'), "radius is inf"),
     ],
 )
 def test_file_level_errors(tmp_path: Path, text: str, expected: str) -> None:
@@ -109,6 +110,7 @@ def test_unreadable_file(tmp_path: Path) -> None:
         (variant(buffers=[[5, math.inf]]), "buffers[0] y is inf"),
         (variant(extra=1), "unknown field 'extra'"),
         (variant(metadata=[1]), "metadata"),
+        (variant(metadata={"a": {"b": [1, math.inf]}}), "metadata.a.b[1] is inf"),
         (variant(starts=[], goals=[]), "starts is empty"),
     ],
 )

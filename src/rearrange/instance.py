@@ -51,6 +51,18 @@ def _finite_point(value: Any, where: str) -> Point:
     return (out[0], out[1])
 
 
+def _reject_non_finite(value: Any, where: str) -> None:
+    """Raise if a JSON-like value holds NaN or infinity (which JSON cannot carry)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{where} is {value}, which is not a finite number")
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _reject_non_finite(v, f"{where}.{k}")
+    elif isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            _reject_non_finite(v, f"{where}[{i}]")
+
+
 def _positive_number(value: Any, where: str) -> float:
     """``value`` as a float if it is a finite, strictly positive JSON number (not a bool/str)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -178,6 +190,12 @@ class Instance(BaseModel):
             raise ValueError(f"{info.field_name} must be a list of [x, y] pairs")
         return [_finite_point(p, f"{info.field_name}[{i}]") for i, p in enumerate(v)]
 
+    @field_validator("metadata", mode="after")
+    @classmethod
+    def _check_metadata(cls, v: dict[str, Any]) -> dict[str, Any]:
+        _reject_non_finite(v, "metadata")
+        return v
+
     @model_validator(mode="after")
     def _check_geometry(self) -> Instance:
         if len(self.starts) != len(self.goals):
@@ -300,7 +318,8 @@ class Instance(BaseModel):
         return self.model_dump(mode="json", exclude_none=True)
 
     def dumps(self) -> str:
-        return json.dumps(self.to_json_dict(), indent=2)
+        """The instance as JSON text (deterministic)."""
+        return json.dumps(self.to_json_dict(), indent=2, allow_nan=False)
 
     def save(self, path: str | Path) -> None:
         Path(path).write_text(self.dumps() + "\n")
