@@ -19,6 +19,7 @@ from rearrange.geometry.paths import find_path
 from rearrange.plan import PlanMove
 
 if TYPE_CHECKING:
+    from rearrange.geometry.arrangement import RegionGraph
     from rearrange.planners.base import Move
     from rearrange.problem import Problem
 
@@ -35,7 +36,10 @@ class PathNotFound(RuntimeError):
 
 
 def realize_moves(
-    problem: Problem, moves: Sequence[Move], deadline: Deadline | None = None
+    problem: Problem,
+    moves: Sequence[Move],
+    deadline: Deadline | None = None,
+    use_graph: bool = True,
 ) -> list[PlanMove]:
     """Polylines for ``moves``, replayed from the starts (``problem.poses[:n]``).
 
@@ -47,6 +51,10 @@ def realize_moves(
         The planner's moves, in order.
     deadline
         Polled before every move (raises :class:`~rearrange.deadline.DeadlineExceeded`).
+    use_graph
+        Guide each search by the region graph's face walk (the move's own ``walk`` or a fresh
+        query; the graph is built if the problem has none yet).  The guide only picks the
+        corridor searched first; a path is found without it too, just slower.
 
     Returns
     -------
@@ -67,6 +75,7 @@ def realize_moves(
     at = list(range(n))  # the pose each object stands on
     centres = np.array(poses[:n], dtype=float)
     tol = instance.tolerance
+    graph = problem.graph(deadline) if use_graph else None
     out: list[PlanMove] = []
     for k, move in enumerate(moves):
         deadline.check()
@@ -83,7 +92,16 @@ def realize_moves(
                 k, obj, src, dst, f"the object stands on pose {at[obj]}, not on pose {src}"
             )
         others = np.delete(centres, obj, axis=0)
-        path = find_path(instance, centres[obj], poses[dst], others)
+        guide = None
+        if graph is not None:
+            occupied = 0
+            for j, pose in enumerate(at):
+                if j != obj:
+                    occupied |= 1 << pose
+            walk = move.walk or graph.find_walk(at[obj], dst, occupied)
+            if walk:
+                guide = walk_guide(graph, walk, poses)
+        path = find_path(instance, centres[obj], poses[dst], others, guide=guide)
         if path is None:
             raise PathNotFound(k, obj, src, dst, "no collision-free path")
         out.append(PlanMove(object=obj, path=path))
@@ -92,4 +110,22 @@ def realize_moves(
     return out
 
 
-__all__ = ["PathNotFound", "realize_moves"]
+def walk_guide(graph: RegionGraph, walk: Sequence[int], poses: np.ndarray) -> np.ndarray | None:
+    """A polyline near a face walk: per face, the mean centre of the poses covering it.
+
+    Every point of a face lies within ``2r`` of each pose covering it, hence within ``2r``
+    of their mean: the walk's faces with non-empty labels lie within ``2r`` of this polyline.
+    """
+    pts = []
+    last = None
+    for f in walk:
+        label = graph.labels[f]
+        if not label or label == last:
+            continue
+        last = label
+        idx = [p for p in range(label.bit_length()) if label >> p & 1]
+        pts.append(poses[idx].mean(axis=0))
+    return np.asarray(pts) if pts else None
+
+
+__all__ = ["PathNotFound", "realize_moves", "walk_guide"]

@@ -50,7 +50,7 @@ COARSE_STEP = 16
 #: A circle is refined where it comes within ``NEAR * 2r`` of another circle or a wall.
 NEAR = 0.08
 #: Corridor half-widths tried before the whole free space, in units of ``2r``.
-CORRIDORS = (1.0, 3.0)
+CORRIDORS = (1.1, 3.0)
 #: Half-sizes of the boxes around each endpoint tested for a closed pocket, in units of ``2r``.
 POCKETS = (1.5, 4.0)
 #: Relative tolerance (times the instance size) of point location and exact self-checks.
@@ -124,6 +124,7 @@ class _Context:
         self.rectangle = isinstance(instance.workspace, RectangleWorkspace)
         # endpoints this close to a piece of the space are joined to it by a checked segment
         self.snap = max(1e-3 * self.r, 10 * self.eps)
+        self._escape_cache: dict[Point, np.ndarray] = {}
 
     # ------------------------------------------------------------------ driver
     def solve(self, guide: Sequence[Sequence[float]] | np.ndarray | None) -> list[Point] | None:
@@ -144,16 +145,19 @@ class _Context:
             if len(obs)
             else np.empty(0)
         )
-        for width in CORRIDORS:
+        for k, width in enumerate(CORRIDORS):
             half = width * self.R
-            corridor = shapely.buffer(shapely.linestrings(line), half, quad_segs=2)
+            corridor = shapely.buffer(shapely.linestrings(line), half, quad_segs=4)
             sel = np.flatnonzero(near_line < half + reach)
-            path, closed = self._stage(corridor, sel, refined=False)
+            # a guide from the region graph's walk: its faces lie in the first corridor, so
+            # refined polygons (tighter than the graph's circles) leave a path there
+            refined = guide is not None and k == 0
+            path, closed = self._stage(corridor, sel, refined=refined)
             if path is not None:
                 return path
-            if closed:  # a wider corridor cannot help; only finer polygons can
+            if closed and refined:  # a wider corridor cannot help
                 break
-        for width in POCKETS:  # is one endpoint shut in a small pocket?
+        for width in () if guide is not None else POCKETS:  # an endpoint in a closed pocket?
             half = width * self.R
             for p in (s, g):
                 box = shapely.box(p[0] - half, p[1] - half, p[0] + half, p[1] + half)
@@ -231,36 +235,102 @@ class _Context:
             space = shapely.difference(space, shapely.union_all(self._polygons(centres, refined)))
         parts = shapely.get_parts(space)
         parts = parts[shapely.area(parts) > 0]
-        near_s = self._near_parts(parts, self.s)
-        near_g = self._near_parts(parts, self.g)
-        common = np.intersect1d(near_s, near_g)
-        if len(common) == 0:
+        entry_s = self._entries(parts, self.s)
+        entry_g = self._entries(parts, self.g)
+        common = [k for k in entry_s if k in entry_g]
+        if not common:
             if window is None:
                 return None, True
             edge = shapely.get_exterior_ring(window)
             closed = False
-            for p, near in ((self.s, near_s), (self.g, near_g)):
-                if shapely.contains_xy(window, *p) and not np.any(
-                    shapely.intersects(parts[near], edge)
-                ):
+            for p, entry in ((self.s, entry_s), (self.g, entry_g)):
+                mine = parts[list(entry)]
+                if shapely.contains_xy(window, *p) and not np.any(shapely.intersects(mine, edge)):
                     closed = True
             return None, closed
-        part = parts[common[0]]
+        k = common[0]
+        part = parts[k]
         mesh = _Mesh.build(part)
         if mesh is None:
             return None, False
-        path = mesh.route(self.s, self.g, self.eps * 10, part)
-        if path is None:
+        via_s, via_g = entry_s[k], entry_g[k]
+        a = self.s if via_s is None else via_s
+        b = self.g if via_g is None else via_g
+        core = mesh.route(a, b, self.eps * 10, part)
+        if core is None:
             return None, False
+        path = (
+            ([self.s] if via_s is not None else []) + core + ([self.g] if via_g is not None else [])
+        )
         if not self._segments_clear(np.asarray(path)):  # numerical safety net
             return None, False
         path[0], path[-1] = self.s, self.g
         return path, False
 
-    def _near_parts(self, parts: np.ndarray, p: Point) -> np.ndarray:
-        """Indices of the polygons within the snapping distance of ``p``."""
+    def _entries(self, parts: np.ndarray, p: Point) -> dict[int, Point | None]:
+        """The pieces an endpoint can enter: directly (``None``) or via an escape point.
+
+        An endpoint within the snapping distance of a piece joins it directly.  One that is
+        not (wedged in a cusp between a touching disc and a wall, say, where every containing
+        polygon closes the space) leaves by a short segment that is checked exactly.
+        """
+        if len(parts) == 0:
+            return {}
         d = shapely.distance(parts, shapely.Point(p))
-        return np.flatnonzero(d <= self.snap)
+        near = np.flatnonzero(d <= self.snap)
+        if len(near):
+            return {int(k): None for k in near[np.argsort(d[near])]}
+        out: dict[int, Point | None] = {}
+        cands = self._escapes(p)
+        if len(cands) == 0:
+            return out
+        dist = shapely.distance(parts[:, None], shapely.points(cands)[None, :])
+        for c in range(len(cands)):
+            for k in np.flatnonzero(dist[:, c] <= 10 * self.eps):
+                out.setdefault(int(k), (float(cands[c, 0]), float(cands[c, 1])))
+        return out
+
+    def _escapes(self, p: Point) -> np.ndarray:
+        """Points ``q`` near ``p`` such that the segment ``p -> q`` is exactly clear.
+
+        Directions: 64 around, plus the tangents of every obstacle circle and wall that ``p``
+        touches (in a cusp only those work); lengths from ``0.01`` to ``0.4`` times ``2r``.
+        Sorted by length, shortest first.
+        """
+        cached = self._escape_cache.get(p)
+        if cached is not None:
+            return cached
+        R = self.R
+        pv = np.asarray(p)
+        dirs = [np.linspace(0.0, 2 * math.pi, 64, endpoint=False)]
+        obs = self.obstacles
+        if len(obs):
+            dist = np.hypot(*(obs - pv).T)
+            for c in obs[dist < R * (1 + 1e-6)]:
+                a = math.atan2(p[1] - c[1], p[0] - c[0])
+                dirs.append(np.array([a + math.pi / 2, a - math.pi / 2]))
+        ws = self.instance.workspace_polygon
+        b = shapely.get_coordinates(shapely.shortest_line(ws.boundary, shapely.Point(p)))[0]
+        if math.dist(b, p) < self.r * (1 + 1e-6):
+            a = math.atan2(p[1] - b[1], p[0] - b[0])
+            dirs.append(np.array([a + math.pi / 2, a - math.pi / 2]))
+        ang = np.concatenate(dirs)
+        lengths = R * np.array([0.01, 0.03, 0.1, 0.2, 0.4])
+        q = pv + (lengths[:, None, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)[None])
+        q = q.reshape(-1, 2)
+        ok = np.ones(len(q), dtype=bool)
+        limit = R - self.slack
+        if len(obs):
+            close = obs[np.hypot(*(obs - pv).T) < 2.5 * R]
+            if len(close):
+                a = np.broadcast_to(pv, q.shape)
+                ok &= _point_segment_distances(close, a, q).min(axis=1) >= limit
+        segs = shapely.linestrings(np.stack([np.broadcast_to(pv, q.shape), q], axis=1))
+        ok &= shapely.distance(ws.boundary, segs) >= self.r - self.slack
+        ok &= shapely.contains_xy(ws, q[:, 0], q[:, 1])
+        out = q[ok]
+        self._escape_cache[p] = out
+        return out
 
     # ------------------------------------------------------------------ polygons
     def _polygons(self, centres: np.ndarray, refined: bool) -> np.ndarray:
