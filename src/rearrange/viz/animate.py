@@ -31,9 +31,13 @@ from rearrange.viz.source import PlanLike
 HOLD_SECONDS = 0.6
 #: Default pace when no duration is given: a path as long as the workspace takes this long.
 SECONDS_PER_WORKSPACE = 2.5
+#: Without a duration, long plans are sped up to last at most this long.
+MAX_DEFAULT_SECONDS = 30.0
 #: Fastest frame rate a GIF may use (viewers slow down delays below 20 ms).
 GIF_MAX_FPS = 50
 CAPTION_PX = 44
+#: GIF palette index kept free for "unchanged" pixels of delta frames (colours use 0..254).
+_TRANSPARENT = 255
 
 
 class AnimationError(ValueError):
@@ -114,7 +118,8 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
     """The frame budget of :func:`animate_plan` for ``plan``.
 
     Without ``duration`` a path as long as the workspace's size takes
-    ``SECONDS_PER_WORKSPACE`` seconds; with it the whole animation (holds included) lasts
+    ``SECONDS_PER_WORKSPACE`` seconds (a long plan is sped up to last at most
+    ``MAX_DEFAULT_SECONDS``); with it the whole animation (holds included) lasts
     ``duration`` seconds: ``round(duration * fps)`` frames, unless that leaves fewer than
     one frame per move and one per hold.
     """
@@ -128,6 +133,8 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
         hold_frames = max(1, round(HOLD_SECONDS * fps))
         speed = plan.instance.size / SECONDS_PER_WORKSPACE
         motion_frames = [max(1, round(L / speed * fps)) for L in lengths]
+        if (sum(motion_frames) + 2 * hold_frames) / fps > MAX_DEFAULT_SECONDS:
+            return plan_timeline(plan, fps, MAX_DEFAULT_SECONDS)
     else:
         hold_frames = max(1, round(min(HOLD_SECONDS, 0.1 * duration) * fps))
         motion_frames = _allocate(lengths, round(duration * fps) - 2 * hold_frames)
@@ -158,9 +165,15 @@ def render_frames(
     width_px: int = 640,
     dpi: int = 100,
     graph: Any = None,
+    blit: bool = True,
 ) -> Iterator[tuple[np.ndarray, int]]:
     """Yield ``(picture, frames)``: ``(h, w, 3)`` uint8 arrays (sizes multiples of 16), each
-    shown for ``frames`` frames (a hold is one picture shown for ``hold_frames``)."""
+    shown for ``frames`` frames (a hold is one picture shown for ``hold_frames``).
+
+    With ``blit`` the scene without the moving disc is drawn once per move and each frame only
+    redraws the moving disc, its number, the caption and the progress bar on a copy of it
+    (the moving disc is the top layer, so the pixels are the same as a full redraw).
+    """
     inst = plan.instance
     lay = make_layout(inst, width_px=width_px, dpi=dpi, top_px=CAPTION_PX, multiple=16)
     fig, ax = lay.fig, lay.ax
@@ -190,8 +203,8 @@ def render_frames(
     )
     fig.add_artist(bar)
     paths = [path_points(m) for m in plan.moves]
-    positions = np.asarray(inst.starts, float).reshape(-1, 2).copy()
     current: int | None = None
+    background: Any = None
     motion_total = max(sum(timeline.move_frames), 1)
 
     def set_moving(obj: int | None, on: bool) -> None:
@@ -211,12 +224,22 @@ def render_frames(
             disc.set_zorder(Z_DISCS)
             label.set_zorder(Z_LABELS)
 
+    def movers() -> list[Any]:
+        """What changes from frame to frame: the moving disc, its number, caption, bar."""
+        if current is None:
+            return [caption, bar]
+        mover = plan.moves[current].object
+        return [art.discs[mover], art.labels[mover], caption, bar]
+
     done = 0  # motion frames shown so far (drives the progress bar)
+    first = True
     for frame, count in timeline.pictures():
-        if frame.move != current:
+        if frame.move != current or first:
+            first = False
             if current is not None:
                 obj = plan.moves[current].object
-                positions[obj] = paths[current][-1]
+                art.discs[obj].set_center(tuple(paths[current][-1]))
+                art.labels[obj].set_position(tuple(paths[current][-1]))
                 set_moving(obj, False)
             current = frame.move
             if current is not None:
@@ -228,6 +251,13 @@ def render_frames(
                 trail.set_linestyle(BUFFER_LINESTYLE if flags[current] else GOAL_LINESTYLE)
             else:
                 trail.set_data([], [])
+            if blit:  # the scene without what changes from frame to frame
+                for a in movers():
+                    a.set_visible(False)
+                fig.canvas.draw()
+                background = fig.canvas.copy_from_bbox(fig.bbox)
+                for a in movers():
+                    a.set_visible(True)
         if current is not None:
             obj = plan.moves[current].object
             x, y = point_along(paths[current], frame.fraction)
@@ -237,47 +267,83 @@ def render_frames(
         if frame.phase == "move":
             done += 1
         bar.set_width(done / motion_total if frame.phase != "end" else 1.0)
-        fig.canvas.draw()
+        if blit:
+            fig.canvas.restore_region(background)
+            for a in movers():
+                fig.draw_artist(a)
+        else:
+            fig.canvas.draw()
         rgba = np.asarray(fig.canvas.buffer_rgba())
         yield np.ascontiguousarray(rgba[..., :3]), count
 
 
 def _write_gif(frames: Iterator[tuple[np.ndarray, int]], out: Path, fps: int) -> None:
-    from PIL import Image
+    """Stream frames into a GIF: one global palette, each frame only the changed rectangle
+    (unchanged pixels inside it transparent).
 
-    images: list[Image.Image] = []
-    delays: list[int] = []
+    Frames are encoded as they come (memory stays at one frame, whatever the length), every
+    picture becomes exactly one GIF frame (none merged), and delays are rounded to the GIF's
+    10 ms steps on the running total so the whole animation keeps its length.
+    """
+    from PIL import GifImagePlugin, Image
+
     palette: Image.Image | None = None
-    for arr, count in frames:
-        delays.append(round(count * 1000 / fps))
-        img = Image.fromarray(arr, mode="RGB")
-        if palette is None:
-            palette = img.quantize(colors=255, method=Image.Quantize.MEDIANCUT)
-            images.append(palette)
-        else:
-            images.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
-    if not images:
-        raise AnimationError("nothing to animate")
-    images[0].save(
-        out,
-        save_all=True,
-        append_images=images[1:],
-        duration=delays,
-        loop=0,
-        disposal=1,
-    )
+    prev: np.ndarray | None = None
+    elapsed = 0  # frames so far
+    tmp = out.with_name(out.name + ".part")
+    try:
+        with tmp.open("wb") as fp:
+            for arr, count in frames:
+                img = Image.fromarray(arr, mode="RGB")
+                if palette is None:
+                    palette = img.quantize(colors=_TRANSPARENT, method=Image.Quantize.MEDIANCUT)
+                    header, _ = GifImagePlugin.getheader(palette, info={"loop": 0})
+                    fp.write(b"".join(header))
+                    frame = palette
+                else:
+                    frame = img.quantize(palette=palette, dither=Image.Dither.NONE)
+                idx = np.asarray(frame)
+                params: dict[str, Any] = {"disposal": 1}  # each frame paints over the last
+                if prev is None:
+                    part, offset = frame, (0, 0)
+                else:
+                    changed = idx != prev
+                    rows = np.flatnonzero(changed.any(axis=1))
+                    cols = np.flatnonzero(changed.any(axis=0))
+                    if len(rows):
+                        y0, y1, x0, x1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+                    else:  # unchanged: a one-pixel frame keeps the timing and the count
+                        y0, y1, x0, x1 = 0, 1, 0, 1
+                    sub = idx[y0:y1, x0:x1].copy()
+                    sub[~changed[y0:y1, x0:x1]] = _TRANSPARENT  # see-through: compresses well
+                    part, offset = Image.fromarray(sub, mode="P"), (int(x0), int(y0))
+                    params["transparency"] = _TRANSPARENT
+                prev = idx
+                start_cs = round(elapsed * 100 / fps)
+                elapsed += count
+                params["duration"] = 10 * (round(elapsed * 100 / fps) - start_cs)
+                data = GifImagePlugin.getdata(part, offset=offset, **params)
+                fp.write(b"".join(data))
+            if palette is None:
+                raise AnimationError("nothing to animate")
+            fp.write(b";")
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def _write_mp4(frames: Iterator[tuple[np.ndarray, int]], out: Path, fps: int) -> None:
+    """Stream frames into an H.264 MP4 with the ffmpeg binary bundled in ``imageio-ffmpeg``."""
     import imageio_ffmpeg
 
+    tmp = out.with_name(out.stem + ".part.mp4")
     writer = None
     try:
         for arr, count in frames:
             if writer is None:
                 h, w = arr.shape[:2]
                 writer = imageio_ffmpeg.write_frames(
-                    str(out),
+                    str(tmp),
                     (w, h),
                     fps=fps,
                     codec="libx264",
@@ -288,9 +354,15 @@ def _write_mp4(frames: Iterator[tuple[np.ndarray, int]], out: Path, fps: int) ->
                 writer.send(None)
             for _ in range(count):
                 writer.send(arr)
+        if writer is None:
+            raise AnimationError("nothing to animate")
+        writer.close()
+        writer = None
+        tmp.replace(out)
     finally:
         if writer is not None:
             writer.close()
+        tmp.unlink(missing_ok=True)
 
 
 def animate_plan(

@@ -36,8 +36,9 @@ _TAB20 = [i for i in range(20) if i not in (14, 15)]
 def object_colors(n: int) -> list[RGBA]:
     """One distinct colour per object.
 
-    Up to 9 objects use tab10 (no grey), up to 18 tab20 (no greys), more are spread evenly
-    over the ``turbo`` colormap.
+    Up to 9 objects use tab10 (no grey), up to 18 tab20 (no greys); more are spread over the
+    ``turbo`` colormap in golden-ratio steps, so objects with neighbouring numbers get far
+    apart colours while the whole set still covers the map evenly.
 
     Examples
     --------
@@ -53,7 +54,8 @@ def object_colors(n: int) -> list[RGBA]:
         cmap = colormaps["tab20"]
         return [tuple(cmap(i)) for i in _TAB20[:n]]  # type: ignore[misc]
     cmap = colormaps["turbo"]
-    return [tuple(cmap(x)) for x in np.linspace(0.05, 0.95, n)]  # type: ignore[misc]
+    steps = np.mod(np.arange(n) * 0.6180339887498949, 1.0)
+    return [tuple(cmap(0.05 + 0.9 * x)) for x in steps]  # type: ignore[misc]
 
 
 def text_color_on(color: RGBA | str) -> str:
