@@ -11,9 +11,16 @@ import pytest
 from conftest import close, dominant, read_rgb, rgb255
 from PIL import Image
 
-from rearrange.plan import Plan
+from rearrange.plan import Plan, parse_plan
 from rearrange.viz import AnimationError, animate_plan, object_colors, plan_timeline
-from rearrange.viz.animate import CAPTION_PX, SECONDS_PER_WORKSPACE, _allocate, caption_for
+from rearrange.viz.animate import (
+    CAPTION_PX,
+    MAX_DEFAULT_SECONDS,
+    SECONDS_PER_WORKSPACE,
+    _allocate,
+    caption_for,
+    render_frames,
+)
 from rearrange.viz.moves import arrangements, buffer_flags, path_length, path_points, point_along
 from rearrange.viz.style import HIGHLIGHT_EDGE
 
@@ -168,3 +175,33 @@ def test_mp4_opens_with_the_expected_frames(swap_plan: Plan, tmp_path: Path) -> 
     parked = dominant(frames[end_of_move2], c, r, 6, 10)
     assert close(parked, cols[0], 30)  # object 0 sits on the buffer (lossy video: loose)
     assert not close(dominant(frames[0], c, r, 6, 10), cols[0], 60)
+
+
+def test_blitted_frames_equal_full_redraws(swap_plan: Plan) -> None:
+    t = plan_timeline(swap_plan, fps=4)
+    fast = [a for a, _ in render_frames(swap_plan, t, width_px=WIDTH, blit=True)]
+    slow = [a for a, _ in render_frames(swap_plan, t, width_px=WIDTH, blit=False)]
+    assert len(fast) == len(slow) == t.gif_frames
+    assert all(np.array_equal(a, b) for a, b in zip(fast, slow, strict=True))
+
+
+def test_long_plans_are_capped_by_default(swap_plan: Plan) -> None:
+    data = swap_plan.to_json_dict()
+    there, back = data["moves"][0], {"object": 2, "path": data["moves"][0]["path"][::-1]}
+    data["moves"] = [there, back] * 40  # 80 moves of length 4 in a 12-wide room
+    t = plan_timeline(parse_plan(data), fps=FPS)
+    assert t.seconds == MAX_DEFAULT_SECONDS
+    assert max(t.move_frames) - min(t.move_frames) <= 1  # still one speed (up to rounding)
+
+
+def test_gif_delays_add_up_at_awkward_rates(swap_plan: Plan, tmp_path: Path) -> None:
+    out = tmp_path / "p.gif"
+    t = animate_plan(swap_plan, out, fps=15, duration=2.0, width_px=WIDTH)
+    with Image.open(out) as im:
+        assert im.n_frames == t.gif_frames
+        delays = []
+        for i in range(im.n_frames):
+            im.seek(i)
+            delays.append(im.info["duration"])
+    assert sum(delays) == 2000 and set(delays[1:-1]) <= {60, 70}
+    assert [p.name for p in tmp_path.iterdir()] == ["p.gif"]  # no temporary left behind
