@@ -30,6 +30,9 @@ from rearrange.planners import (
     brute_force,  # noqa: F401
     dfs_dp,  # noqa: F401
     edfs_dp,  # noqa: F401
+    fmrs,  # noqa: F401
     informed,  # noqa: F401
+    ip,  # noqa: F401
+    mrs,  # noqa: F401
     rrt,  # noqa: F401
 )

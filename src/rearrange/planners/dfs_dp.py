@@ -41,6 +41,21 @@ def search_result_to_planner_result(res: SearchResult) -> PlannerResult:
     )
 
 
+def static_objects(problem: Problem) -> set[int]:
+    """Discs whose start and goal centres coincide: they need no move."""
+    n = problem.n
+    same = (problem.poses[:n] == problem.poses[n : 2 * n]).all(axis=1)
+    return {int(i) for i in same.nonzero()[0]}
+
+
+def initial_arrangement(problem: Problem) -> list[int]:
+    """The start poses, except that a disc whose goal is its start already stands on it."""
+    static = static_objects(problem)
+    return [
+        problem.goal_pose(i) if i in static else problem.start_pose(i) for i in range(problem.n)
+    ]
+
+
 @register
 class DfsDp(Planner):
     """DFS over the subsets of discs at their goals with a per-pair path dictionary."""
@@ -62,4 +77,5 @@ class DfsDp(Planner):
         graph = problem.graph(deadline)
         goals = [problem.goal_pose(i) for i in range(problem.n)]
         search = MonotoneSearch(graph, goals, pruning=self.options.pruning)
-        return search_result_to_planner_result(search.search(deadline=deadline))
+        res = search.search(initial_arrangement(problem), deadline=deadline)
+        return search_result_to_planner_result(res)

@@ -1,0 +1,120 @@
+"""Minimum-constraint walks on the region graph (shared by ``fmrs`` and ``ip``).
+
+A walk's *constraints* are the other discs' start and goal poses whose 2r-discs it enters
+(its interference set restricted to ``counted``).  Finding the walk with the fewest is
+NP-hard in general (the cost of a set union is not additive), so :func:`min_constraint_walk`
+runs a label-setting Dijkstra over faces in which each face keeps the one interference set
+it was first settled with: the cost of entering a face is the number of *new* counted poses
+in its label.  Ties go to fewer faces.  The result is a good walk, not always the best one.
+
+:func:`candidate_walks` enumerates several walks with different interference sets for the
+IP planner: the minimum-constraint walk first, then, breadth-first, walks that forbid one
+more of the poses the earlier walks touched (like Yen's ranking of paths, over poses).
+"""
+
+from __future__ import annotations
+
+import heapq
+from typing import TYPE_CHECKING
+
+from rearrange.planners.dp import _bits
+
+if TYPE_CHECKING:
+    from rearrange.deadline import Deadline
+    from rearrange.geometry.arrangement import RegionGraph
+
+__all__ = ["candidate_walks", "min_constraint_walk"]
+
+
+def min_constraint_walk(
+    graph: RegionGraph,
+    src: int,
+    dst: int,
+    counted: int,
+    forbidden: int = 0,
+    deadline: Deadline | None = None,
+) -> tuple[tuple[int, ...], int] | None:
+    """A walk from pose ``src`` to pose ``dst`` entering few poses of ``counted``.
+
+    Faces covered by a pose in ``forbidden`` are never entered.  Returns ``(walk, touched)``
+    with ``touched`` the OR of the labels along the walk, or ``None`` when no walk avoids
+    ``forbidden``.
+    """
+    labels, neighbors = graph.labels, graph.neighbors
+    fs, fd = graph.pose_face[src], graph.pose_face[dst]
+    if fs < 0 or fd < 0 or labels[fs] & forbidden or labels[fd] & forbidden:
+        return None
+    start_set = labels[fs] & counted
+    best: dict[int, tuple[int, int]] = {fs: (start_set.bit_count(), 0)}
+    sets = {fs: start_set}
+    parent = {fs: -1}
+    heap = [(start_set.bit_count(), 0, fs)]
+    done: set[int] = set()
+    pops = 0
+    while heap:
+        _, hops, f = heapq.heappop(heap)
+        if f in done:
+            continue
+        done.add(f)
+        pops += 1
+        if deadline is not None and not pops % 256:
+            deadline.check()
+        if f == fd:
+            walk = []
+            touched = 0
+            while f >= 0:
+                walk.append(f)
+                touched |= labels[f]
+                f = parent[f]
+            walk.reverse()
+            return tuple(walk), touched
+        here = sets[f]
+        for g in neighbors[f]:
+            if g in done or labels[g] & forbidden:
+                continue
+            s = here | (labels[g] & counted)
+            key = (s.bit_count(), hops + 1)
+            if g not in best or key < best[g]:
+                best[g] = key
+                sets[g] = s
+                parent[g] = f
+                heapq.heappush(heap, (key[0], key[1], g))
+    return None
+
+
+def candidate_walks(
+    graph: RegionGraph,
+    src: int,
+    dst: int,
+    counted: int,
+    limit: int,
+    deadline: Deadline | None = None,
+    forbidden: int = 0,
+) -> list[tuple[tuple[int, ...], int]]:
+    """Up to ``limit`` walks from ``src`` to ``dst`` with pairwise different constraint sets.
+
+    Breadth-first over forbidden sets: start with none; for every walk found, each counted
+    pose it touches spawns the forbidden set extended by that pose.  Constraint sets that
+    contain an earlier one are dropped (they can only be worse for the IP).  Poses in
+    ``forbidden`` are never entered.
+    """
+    out: list[tuple[tuple[int, ...], int]] = []
+    seen_forbidden = {forbidden}
+    queue = [forbidden]
+    head = 0
+    while head < len(queue) and len(out) < limit:
+        forbidden = queue[head]
+        head += 1
+        found = min_constraint_walk(graph, src, dst, counted, forbidden, deadline)
+        if found is None:
+            continue
+        touched = found[1]
+        cons = touched & counted
+        if not any(c & cons == c for c in (t & counted for _, t in out)):
+            out.append(found)
+        for p in _bits(cons):
+            nxt = forbidden | (1 << p)
+            if nxt not in seen_forbidden:
+                seen_forbidden.add(nxt)
+                queue.append(nxt)
+    return out
