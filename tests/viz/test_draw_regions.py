@@ -8,13 +8,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from conftest import close, dominant, read_rgb, rgb255
-from shapely.geometry import box
+from shapely.geometry import LineString, Polygon, box
 
 from rearrange.instance import Instance
 from rearrange.problem import Problem
 from rearrange.viz import draw_regions, render_to_file, still_figure
 from rearrange.viz.layout import data_to_pixel
-from rearrange.viz.regions import adjacency_polyline, depth_scale
+from rearrange.viz.regions import adjacency_polyline, depth_scale, route_inside
 
 
 def test_faces_coloured_by_depth_and_edges_join_face_points(swap: Instance) -> None:
@@ -45,6 +45,29 @@ def test_adjacency_edge_goes_through_the_shared_boundary() -> None:
     assert line.tolist() == [[0.5, 0.2], pytest.approx([1.0, 0.5]), [1.5, 0.2]]
     apart = adjacency_polyline(a, box(3, 0, 4, 1), np.array([0.5, 0.5]), np.array([3.5, 0.5]))
     assert apart.tolist() == [[0.5, 0.5], [3.5, 0.5]]  # nothing shared: a straight line
+
+
+def test_routes_stay_inside_non_convex_faces() -> None:
+    ell = Polygon([(0, 0), (4, 0), (4, 1), (1, 1), (1, 4), (0, 4)])
+    a, b = (3.5, 0.5), (0.5, 3.5)  # the straight line would leave the L
+    route = route_inside(ell, a, b)
+    assert route[0].tolist() == list(a) and route[-1].tolist() == list(b)
+    assert len(route) > 2
+    assert ell.buffer(1e-6).covers(LineString(route))
+    assert LineString(route).length < 7.0  # pulled tight, not a tour of the triangles
+    assert route_inside(ell, (0.5, 0.5), (3.5, 0.5)).tolist() == [[0.5, 0.5], [3.5, 0.5]]
+
+
+def test_l_room_adjacency_never_leaves_the_free_space(lroom: Instance) -> None:
+    g = Problem(lroom).graph()
+    fig, ax = plt.subplots()
+    try:
+        art = draw_regions(ax, g)
+        room = lroom.free_space.buffer(1e-6 * lroom.size)
+        for seg in art.adjacency.get_segments():
+            assert room.covers(LineString(seg))
+    finally:
+        plt.close(fig)
 
 
 def test_depth_scale_runs_light_to_dark() -> None:

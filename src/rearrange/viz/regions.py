@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -57,29 +59,96 @@ def depth_scale(max_depth: int, cmap: str | Colormap = style.REGION_CMAP) -> Sca
     return mappable
 
 
+def _shared_midpoint(face_a: Any, face_b: Any) -> tuple[float, float] | None:
+    """The middle of the longest piece of boundary two faces share, or None."""
+    if face_a is None or face_b is None or face_a.is_empty or face_b.is_empty:
+        return None
+    x0, y0, x1, y1 = face_a.bounds
+    eps = 1e-6 * max(x1 - x0, y1 - y0, 1e-12)
+    shared = face_b.boundary.intersection(face_a.buffer(eps))
+    if shared.is_empty or shared.length <= 0:
+        return None
+    if hasattr(shared, "geoms"):  # several pieces: take the longest
+        shared = max(shared.geoms, key=lambda g: g.length)
+    p = shared.interpolate(0.5, normalized=True)
+    return (p.x, p.y)
+
+
+def route_inside(face: Any, a: Sequence[float], b: Sequence[float]) -> np.ndarray:
+    """A polyline from ``a`` to ``b`` that stays inside ``face`` (``a``, ``b`` in or on it).
+
+    A straight segment when it fits; otherwise the face is triangulated (constrained
+    Delaunay), the triangles from ``a``'s to ``b``'s are joined through the midpoints of
+    their shared edges, and the chain is shortened wherever a straight cut stays inside.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    x0, y0, x1, y1 = face.bounds
+    room = face.buffer(1e-6 * max(x1 - x0, y1 - y0, 1e-12))
+
+    def fits(p: np.ndarray, q: np.ndarray) -> bool:
+        return bool(room.covers(shapely.LineString([p, q])))
+
+    if fits(a, b):
+        return np.asarray([a, b])
+    tris = list(shapely.get_parts(shapely.constrained_delaunay_triangles(face)))
+    if not tris:
+        return np.asarray([a, b])
+    arr = np.asarray(tris, dtype=object)
+    start = int(np.argmin(shapely.distance(arr, shapely.Point(a))))
+    goal = int(np.argmin(shapely.distance(arr, shapely.Point(b))))
+    corners = [np.round(np.asarray(t.exterior.coords)[:3], 12) for t in tris]
+    by_edge: dict[tuple[tuple[float, float], tuple[float, float]], list[int]] = {}
+    for k, c in enumerate(corners):
+        for i in range(3):
+            key = tuple(sorted((tuple(c[i]), tuple(c[(i + 1) % 3]))))
+            by_edge.setdefault(key, []).append(k)  # type: ignore[arg-type]
+    via: dict[int, tuple[int, np.ndarray]] = {start: (-1, a)}
+    queue = deque([start])
+    while queue and goal not in via:
+        k = queue.popleft()
+        c = corners[k]
+        for i in range(3):
+            key = tuple(sorted((tuple(c[i]), tuple(c[(i + 1) % 3]))))
+            for nb in by_edge[key]:  # type: ignore[index]
+                if nb not in via:
+                    via[nb] = (k, (c[i] + c[(i + 1) % 3]) / 2)
+                    queue.append(nb)
+    if goal not in via:
+        return np.asarray([a, b])
+    chain = [b]
+    k = goal
+    while k != start:
+        k, point = via[k]
+        chain.append(point)
+    chain.append(a)
+    chain.reverse()
+    out = [chain[0]]  # string pulling: jump to the farthest point still in plain sight
+    i = 0
+    while i < len(chain) - 1:
+        j = len(chain) - 1
+        while j > i + 1 and not fits(chain[i], chain[j]):
+            j -= 1
+        out.append(chain[j])
+        i = j
+    return np.asarray(out)
+
+
 def adjacency_polyline(
     face_a: Any, face_b: Any, point_a: np.ndarray, point_b: np.ndarray
 ) -> np.ndarray:
     """A line from ``point_a`` to ``point_b`` through the middle of the faces' shared boundary.
 
-    Going through the shared arc keeps the drawn edge from cutting across walls or other
-    faces, as a straight line between two face points of non-convex faces would.
+    Each half runs inside its own face (see :func:`route_inside`), so the drawn edge never
+    cuts across walls, holes or other faces, as a straight line between the face points of
+    two non-convex faces (crescents, an L-shaped room) would.
     """
-    a = shapely.geometry.Polygon() if face_a is None else face_a
-    b = shapely.geometry.Polygon() if face_b is None else face_b
-    mid = None
-    if not a.is_empty and not b.is_empty:
-        x0, y0, x1, y1 = a.bounds
-        eps = 1e-6 * max(x1 - x0, y1 - y0, 1e-12)
-        shared = b.boundary.intersection(a.buffer(eps))
-        if not shared.is_empty and shared.length > 0:
-            if hasattr(shared, "geoms"):  # several pieces: take the longest
-                shared = max(shared.geoms, key=lambda g: g.length)
-            p = shared.interpolate(0.5, normalized=True)
-            mid = (p.x, p.y)
+    mid = _shared_midpoint(face_a, face_b)
     if mid is None:
         return np.asarray([point_a, point_b], dtype=float)
-    return np.asarray([point_a, mid, point_b], dtype=float)
+    first = route_inside(face_a, point_a, mid)
+    second = route_inside(face_b, mid, point_b)
+    return np.vstack([first, second[1:]])
 
 
 def draw_regions(
