@@ -1,0 +1,140 @@
+"""The solve pipeline: one deadline, statuses, statistics, errors, the exact check."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from rearrange import examples
+from rearrange.generation import generate_instance
+from rearrange.planners import run
+from rearrange.planners.base import PlannerOptionError, PlannerResult, Status
+from rearrange.planners.run import DEFAULT_PLANNER, solve
+
+
+def test_solved_plan_carries_the_statistics() -> None:
+    out = solve(examples.load("l-with-post"), planner="dfs_dp", time_limit=10, seed=3)
+    plan = out.plan
+    assert plan.status == "solved"
+    assert out.report is not None and out.report.solved
+    for key in (
+        "time",
+        "graph_seconds",
+        "planning_seconds",
+        "path_seconds",
+        "nodes",
+        "transfers",
+        "buffers_used",
+        "seed",
+        "params",
+        "faces",
+    ):
+        assert key in plan.stats, key
+    assert plan.stats["seed"] == 3
+    assert plan.stats["params"] == {"pruning": True}
+    assert plan.stats["transfers"] == len(plan.moves)
+    assert plan.stats["buffers_used"] == 0
+    assert plan.planner == "dfs_dp"
+
+
+def test_infeasible_plan_has_no_moves() -> None:
+    out = solve(examples.load("swap-and-shift"), planner="dfs_dp", time_limit=10)
+    assert out.plan.status == "infeasible"
+    assert out.plan.moves == []
+    assert out.plan.stats["transfers"] == 0
+
+
+def test_default_planner_is_registered() -> None:
+    from rearrange.planners import planner_names
+
+    assert DEFAULT_PLANNER in planner_names()
+
+
+def test_unknown_planner_and_bad_parameters_are_refused() -> None:
+    inst = examples.load("l-with-post")
+    with pytest.raises(KeyError, match="unknown planner"):
+        solve(inst, planner="nope")
+    with pytest.raises(PlannerOptionError, match="no parameter"):
+        solve(inst, planner="dfs_dp", params={"speed": 3})
+    with pytest.raises(PlannerOptionError, match="true or false"):
+        solve(inst, planner="dfs_dp", params={"pruning": 3})
+
+
+def test_planner_exception_becomes_status_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rearrange.planners.dfs_dp import DfsDp
+
+    def boom(self, problem, deadline, rng):  # type: ignore[no-untyped-def]
+        raise RuntimeError("kaput")
+
+    monkeypatch.setattr(DfsDp, "plan", boom)
+    out = solve(examples.load("l-with-post"), planner="dfs_dp")
+    assert out.plan.status == "error"
+    assert "kaput" in out.plan.stats["message"]
+    assert out.plan.moves == []
+
+
+def test_a_plan_the_checker_rejects_is_never_solved(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rearrange.plan import PlanMove
+    from rearrange.planners.dfs_dp import DfsDp
+
+    inst = examples.load("l-with-post")
+
+    def wrong(problem, moves, deadline):  # type: ignore[no-untyped-def]
+        # straight from start to goal regardless of the other discs and the post
+        return [
+            PlanMove(object=m.obj, path=[tuple(problem.poses[m.src]), tuple(problem.poses[m.dst])])
+            for m in moves
+        ][:1]
+
+    monkeypatch.setattr(run, "_realize", wrong)
+    out = solve(inst, planner="dfs_dp")
+    assert out.plan.status == "error"
+    assert "checker rejected" in out.plan.stats["message"]
+    assert DfsDp.name == "dfs_dp"
+
+
+def test_planner_returning_timeout_keeps_a_valid_partial_plan(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from rearrange.planners.dfs_dp import DfsDp
+
+    original = DfsDp.plan
+
+    def partial(self, problem, deadline, rng):  # type: ignore[no-untyped-def]
+        res = original(self, problem, deadline, rng)
+        return PlannerResult(Status.TIMEOUT, moves=res.moves[:1], stats=res.stats)
+
+    monkeypatch.setattr(DfsDp, "plan", partial)
+    out = solve(examples.load("l-with-post"), planner="dfs_dp")
+    assert out.plan.status == "timeout"
+    assert len(out.plan.moves) == 1
+    assert out.report is not None and out.report.valid
+
+
+@pytest.mark.parametrize(
+    ("planner", "params"), [("mrs", {}), ("dfs_dp", {}), ("dfs_dp", {"pruning": False})]
+)
+def test_time_limit_holds_during_planning(planner: str, params: dict) -> None:
+    inst = generate_instance(30, 0.2, seed=18)  # hard: neither decides it in a second
+    limit = 0.5
+    t0 = time.perf_counter()
+    out = solve(inst, planner=planner, params=params, time_limit=limit)
+    elapsed = time.perf_counter() - t0
+    assert out.plan.status == "timeout"
+    assert elapsed <= limit + 0.2
+    assert out.plan.moves == []
+
+
+def test_time_limit_holds_during_the_graph_build() -> None:
+    inst = generate_instance(120, 0.3, seed=1)
+    t0 = time.perf_counter()
+    out = solve(inst, planner="dfs_dp", time_limit=0.001)
+    assert time.perf_counter() - t0 <= 0.001 + 0.2
+    assert out.plan.status == "timeout"
+
+
+def test_no_time_limit_is_allowed() -> None:
+    out = solve(examples.load("l-with-post"), planner="fmrs", time_limit=None)
+    assert out.plan.status == "solved"
+    assert "time_limit" not in out.plan.stats
