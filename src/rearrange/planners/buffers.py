@@ -114,6 +114,12 @@ class BufferTable:
         dirty = [b for b in cands if self.overlap[b] & sg]
         dirty.sort(key=lambda b: (self.overlap[b].bit_count(), b))
         self.dirty_buffers: tuple[int, ...] = tuple(dirty)
+        # poses at the same centre as pose p (moving between them would be an empty move)
+        tol = problem.instance.tolerance
+        d = np.linalg.norm(problem.poses[:, None, :] - problem.poses[None, :, :], axis=2)
+        self.same_place = [
+            sum(1 << int(q) for q in np.flatnonzero(d[p] <= tol)) for p in range(len(d))
+        ]
 
     def occupied(self, positions: Sequence[int], skip: int = -1) -> int:
         """Mask of the poses held by the discs other than ``skip``."""
@@ -134,7 +140,7 @@ class BufferTable:
         then the other reachable candidate buffers.  With ``reachable_only=False`` every other
         pose the disc might use later follows (a routed disc visits its buffer only when the
         search gets there, so a pose occupied now can be free by then).  The disc's own goal
-        and its current pose are never returned.
+        and the poses at its current centre are never returned.
         """
         n = self.n
         here = positions[obj]
@@ -142,8 +148,15 @@ class BufferTable:
         occ = self.occupied(positions, obj)
         reach = self.graph.reachable_poses(here, occ)
 
+        same = self.same_place[here]
+
         def ok(p: int) -> bool:
-            return p != here and p != own_goal and bool((reach >> p) & 1) and self.is_free(p, occ)
+            return (
+                not (same >> p) & 1
+                and p != own_goal
+                and bool((reach >> p) & 1)
+                and self.is_free(p, occ)
+            )
 
         ranked: list[int] = []
         seen: set[int] = set()
@@ -172,7 +185,7 @@ class BufferTable:
                 add(b)
         if not reachable_only:
             for p in (*self.clean_buffers, *self.dirty_buffers, *range(n), *range(n, 2 * n)):
-                if p != here and p != own_goal:
+                if not (same >> p) & 1 and p != own_goal:
                     add(p)
         return ranked
 

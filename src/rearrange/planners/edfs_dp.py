@@ -26,6 +26,7 @@ import numpy as np
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.buffers import BufferTable, rank_objects
+from rearrange.planners.dfs_dp import initial_arrangement
 from rearrange.planners.dp import MonotoneSearch, SearchResult
 
 if TYPE_CHECKING:
@@ -48,6 +49,8 @@ class RoutedSearch:
         self.n = problem.n
         self.core = MonotoneSearch(graph, goals=range(problem.n, 2 * problem.n), pruning=pruning)
         self.table = BufferTable(problem, graph)
+        #: where the search starts: the starts, except discs whose start is their goal
+        self.start: tuple[int, ...] = tuple(initial_arrangement(problem))
         self.searches = 0
         self.nodes = 0
 
@@ -161,12 +164,12 @@ def fewest_routed(
     ``DeadlineExceeded`` when time runs out (the caller reports ``timeout``).
     """
     tried = 0
-    start = tuple(range(search.n))
+    start = search.start
     for level in range(max_level + 1):
         for routes in route_choices(search.table, start, level, same_disc=same_disc):
             deadline.check()
             tried += 1
-            res = search.run(None, routes, deadline)
+            res = search.run(start, routes, deadline)
             if res.solved:
                 return LevelSearchOutcome(res.moves, level, routes, level, tried)
     return LevelSearchOutcome(None, None, None, max_level + 1, tried)

@@ -237,7 +237,7 @@ class SuperNodeSearch:
         self.opts = options
         self.n = search.n
         self.table = search.table
-        self.start: Arrangement = tuple(range(self.n))
+        self.start: Arrangement = search.start
         self.node_routes: list[RouteKey] = []
         self.node_level: list[int] = []
         self.level_heap: list[tuple[int, ...]] = []

@@ -89,19 +89,115 @@ def dfs_dp_local(search: RoutedSearch) -> LocalPlanner:
     return local
 
 
-def _monotone_local(name: str, search: RoutedSearch) -> LocalPlanner:
-    """mRS or fmRS from an arbitrary arrangement (their modules provide ``local_plan``)."""
-    import importlib
+def mrs_local(search: RoutedSearch) -> LocalPlanner:
+    """mRS (backtracking over move orders, no subset merging) from any arrangement.
 
-    module = importlib.import_module(f"rearrange.planners.{name}")
-    fn = module.local_plan
+    The same algorithm as :mod:`rearrange.planners.mrs`, started from ``arr`` instead of the
+    starts; it shares the core's path dictionary.
+    """
+    n = search.n
+    clear = search.core.clear
 
     def local(arr: Arrangement, deadline: Deadline):
-        moves, reached = fn(search.problem, search.graph, arr, deadline)
+        pos = list(arr)
+        occ = 0
+        for p in pos:
+            occ |= 1 << p
+        path: list[Move] = []
+        reached: list[tuple[Arrangement, list[Move]]] = []
+        stack: list[list[Any]] = [[[i for i in range(n) if pos[i] != n + i], occ, 0]]
+        polls = 0
+        while stack:
+            polls += 1
+            if not polls % 64:
+                deadline.check()
+            frame = stack[-1]
+            remaining, occ, i = frame
+            if not remaining:
+                return list(path), []
+            if i >= len(remaining):
+                stack.pop()
+                if path:
+                    m = path.pop()
+                    pos[m.obj] = m.src
+                continue
+            frame[2] = i + 1
+            o = remaining[i]
+            a, b = pos[o], n + o
+            occ_wo = occ & ~(1 << a)
+            hit = clear(a, b, occ_wo, use_blockers=False)
+            if hit is None:
+                continue
+            path.append(Move(o, a, b, hit[1]))
+            pos[o] = b
+            if len(reached) < _REACHED_KEPT:
+                reached.append((tuple(pos), list(path)))
+            stack.append([[x for x in remaining if x != o], occ_wo | (1 << b), 0])
         search.searches += 1
-        return moves, list(reached)[:_REACHED_KEPT]
+        return None, reached
 
     return local
+
+
+def fmrs_local(search: RoutedSearch) -> LocalPlanner:
+    """fmRS (one minimum-constraint walk per disc, then a topological order) from any arrangement.
+
+    As :mod:`rearrange.planners.fmrs`, with the discs' current poses in place of their
+    starts: a walk entering disc ``j``'s current pose makes ``j`` move first, one entering
+    ``j``'s goal makes ``j`` move later; discs already at their goals are never crossed.
+    """
+    from graphlib import CycleError, TopologicalSorter
+
+    from rearrange.planners.mcr import min_constraint_walk
+
+    n = search.n
+    graph = search.graph
+
+    def local(arr: Arrangement, deadline: Deadline):
+        search.searches += 1
+        todo = [i for i in range(n) if arr[i] != n + i]
+        holder = {arr[i]: i for i in todo}
+        fixed = 0
+        counted = 0
+        for i in range(n):
+            if arr[i] == n + i:
+                fixed |= 1 << arr[i]
+            else:
+                counted |= (1 << arr[i]) | (1 << (n + i))
+        ts: TopologicalSorter[int] = TopologicalSorter()
+        walks = {}
+        for i in todo:
+            here = 1 << arr[i]
+            found = min_constraint_walk(
+                graph, arr[i], n + i, counted & ~here, forbidden=fixed, deadline=deadline
+            )
+            if found is None:
+                return None, []
+            walk, touched = found
+            walks[i] = walk
+            ts.add(i)
+            for p in _bits_of(touched & counted & ~here):
+                if p in holder and holder[p] != i:
+                    ts.add(i, holder[p])  # the disc standing there (even on i's goal) first
+                j = p - n
+                if 0 <= j < n and j != i and arr[j] != p:
+                    ts.add(j, i)  # the disc whose goal it crosses moves later
+        try:
+            order = list(ts.static_order())
+        except CycleError:
+            return None, []
+        return [Move(i, arr[i], n + i, walks[i]) for i in order], []
+
+    return local
+
+
+def _bits_of(mask: int) -> list[int]:
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
 
 
 def random_perturbation(
@@ -133,7 +229,7 @@ def grow_tree(
     search: RoutedSearch, local: LocalPlanner, deadline: Deadline, rng: np.random.Generator
 ) -> tuple[list[Move] | None, dict[str, Any]]:
     """The RRT-like loop; returns the plan (or ``None`` on timeout) and statistics."""
-    start = tuple(range(search.n))
+    start = search.start
     tree = ArrangementTree(start)
     iterations = 0
     try:
@@ -175,21 +271,15 @@ class _RrtBase(Planner):
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         search = RoutedSearch(problem, problem.graph(deadline))
-        if self.local_name == "dfs_dp":
-            local = dfs_dp_local(search)
-        else:
-            try:
-                local = _monotone_local(self.local_name, search)
-            except (ImportError, AttributeError) as err:
-                return PlannerResult(
-                    Status.ERROR, message=f"local planner {self.local_name} unavailable: {err}"
-                )
+        local = _LOCALS[self.local_name](search)
         moves, stats = grow_tree(search, local, deadline, rng)
         stats = search.stats() | stats
         if moves is None:
             return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
         return PlannerResult(Status.SOLVED, moves=moves, stats=stats)
 
+
+_LOCALS = {"dfs_dp": dfs_dp_local, "mrs": mrs_local, "fmrs": fmrs_local}
 
 _RRT_CAPS = Capabilities(
     monotone_only=False,
@@ -246,7 +336,7 @@ class SuperNodeRrt(Planner):
         iterations = 0
         found: list[Move] | None = None
         try:
-            res = search.run(None, None, deadline)
+            res = search.run(search.start, None, deadline)
             if res.solved:
                 found = list(res.moves or [])
             while found is None:
@@ -255,13 +345,13 @@ class SuperNodeRrt(Planner):
                 routes0 = nodes[int(rng.integers(len(nodes)))]
                 o = int(rng.integers(n))
                 b = int(rng.integers(search.problem.n_poses))
-                if b == n + o or b == o:
+                if b == n + o or b == search.start[o] or search.start[o] == n + o:
                     continue
                 routes = add_visit(routes0, o, b)
                 if routes in seen:
                     continue
                 seen.add(routes)
-                res = search.run(None, route_dict(routes), deadline)
+                res = search.run(search.start, route_dict(routes), deadline)
                 if res.solved:
                     found = list(res.moves or [])
                 else:
