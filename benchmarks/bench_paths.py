@@ -86,8 +86,8 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
                 continue
             t_plain.append(t1 - t0)
             mismatch += path is None
-            guide = walk_guide(graph, q.walk, poses)
             t0 = time.perf_counter()
+            guide = walk_guide(graph, q.walk, poses)
             find_path(inst, config[i], poses[dst], obs, guide=guide)
             t_guided.append(time.perf_counter() - t0)
     print(

@@ -111,10 +111,11 @@ def realize_moves(
 
 
 def walk_guide(graph: RegionGraph, walk: Sequence[int], poses: np.ndarray) -> np.ndarray | None:
-    """A polyline near a face walk: per face, the mean centre of the poses covering it.
+    """A polyline near a face walk: per covered face, the mean centre of its poses.
 
     Every point of a face lies within ``2r`` of each pose covering it, hence within ``2r``
-    of their mean: the walk's faces with non-empty labels lie within ``2r`` of this polyline.
+    of their mean: the walk's covered faces lie within ``2r`` of this polyline (faces no
+    pose covers are not pinned down and are skipped).
     """
     pts = []
     last = None

@@ -28,7 +28,6 @@ tolerance.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 
@@ -49,8 +48,12 @@ FINE = 4 * QUARTER_SEGMENTS
 COARSE_STEP = 16
 #: A circle is refined where it comes within ``NEAR * 2r`` of another circle or a wall.
 NEAR = 0.08
-#: Corridor half-widths tried before the whole free space, in units of ``2r``.
-CORRIDORS = (1.1, 3.0)
+#: Corridors tried before the whole free space round a guide polyline: (half-width in units
+#: of ``2r``, refined polygons?).  A guide from the region graph's walk has the walk's covered
+#: faces within ``2r`` of it, so refined polygons in the first corridor leave a path there.
+GUIDED = ((1.1, True), (3.0, False))
+#: The same round the straight segment from start to goal, without a guide.
+STRAIGHT = ((1.1, False), (3.0, False))
 #: Half-sizes of the boxes around each endpoint tested for a closed pocket, in units of ``2r``.
 POCKETS = (1.5, 4.0)
 #: Relative tolerance (times the instance size) of point location and exact self-checks.
@@ -145,13 +148,12 @@ class _Context:
             if len(obs)
             else np.empty(0)
         )
-        for k, width in enumerate(CORRIDORS):
+        for width, refined in GUIDED if guide is not None else STRAIGHT:
             half = width * self.R
-            corridor = shapely.buffer(shapely.linestrings(line), half, quad_segs=4)
+            corridor = shapely.buffer(
+                shapely.linestrings(line), half, cap_style="square", join_style="mitre"
+            )
             sel = np.flatnonzero(near_line < half + reach)
-            # a guide from the region graph's walk: its faces lie in the first corridor, so
-            # refined polygons (tighter than the graph's circles) leave a path there
-            refined = guide is not None and k == 0
             path, closed = self._stage(corridor, sel, refined=refined)
             if path is not None:
                 return path
@@ -241,7 +243,7 @@ class _Context:
         if not common:
             if window is None:
                 return None, True
-            edge = shapely.get_exterior_ring(window)
+            edge = shapely.boundary(window)
             closed = False
             for p, entry in ((self.s, entry_s), (self.g, entry_g)):
                 mine = parts[list(entry)]
@@ -552,29 +554,29 @@ class _Mesh:
 
     def _portals(self, chain: list[int], s: Point, g: Point) -> list[tuple[Point, Point]]:
         """(left, right) portal endpoints along the channel, bracketed by the endpoints."""
-        V = self.verts
-        tris = self.tris
         out: list[tuple[Point, Point]] = [(s, s)]
-        for a, b in itertools.pairwise(chain):
-            ta, tb = tris[a].tolist(), tris[b].tolist()
-            shared = [v for v in ta if v in tb]
-            u, v = shared[0], shared[1]
-            wa = next(x for x in ta if x not in shared)
-            wb = next(x for x in tb if x not in shared)
+        if len(chain) > 1:
+            V = self.verts
+            ch = np.asarray(chain)
+            A, B = self.tris[ch[:-1]], self.tris[ch[1:]]
+            rows = np.arange(len(A))
+            ia = np.argmin((A[:, :, None] == B[:, None, :]).any(axis=2), axis=1)
+            ib = np.argmin((B[:, :, None] == A[:, None, :]).any(axis=2), axis=1)
+            wa, wb = A[rows, ia], B[rows, ib]
+            u, v = A[rows, (ia + 1) % 3], A[rows, (ia + 2) % 3]
             pu, pv = V[u], V[v]
-            side = _cross(pu, pv, V[wa])
-            if side == 0.0:
-                side = -_cross(pu, pv, V[wb])
-            pu_t = (float(pu[0]), float(pu[1]))
-            pv_t = (float(pv[0]), float(pv[1]))
-            out.append((pv_t, pu_t) if side > 0 else (pu_t, pv_t))
+            e = pv - pu
+            da, db = V[wa] - pu, V[wb] - pu
+            side = e[:, 0] * da[:, 1] - e[:, 1] * da[:, 0]
+            side_b = e[:, 0] * db[:, 1] - e[:, 1] * db[:, 0]
+            side = np.where(side == 0.0, -side_b, side)
+            left = np.where(side > 0, v, u)
+            right = np.where(side > 0, u, v)
+            lp = [tuple(p) for p in V[left].tolist()]
+            rp = [tuple(p) for p in V[right].tolist()]
+            out.extend(zip(lp, rp, strict=True))
         out.append((g, g))
         return out
-
-
-def _cross(o: np.ndarray | Point, a: np.ndarray | Point, b: np.ndarray | Point) -> float:
-    """``cross(a - o, b - o)``: positive when ``b`` is left of the ray ``o -> a``."""
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
 
 
 def _funnel(portals: list[tuple[Point, Point]]) -> list[Point]:
@@ -582,34 +584,38 @@ def _funnel(portals: list[tuple[Point, Point]]) -> list[Point]:
 
     ``portals[0]`` and ``portals[-1]`` are the start and goal (both sides equal); every portal
     in between is a channel edge given as (left, right) seen in the direction of travel.
+    The string bends only at portal endpoints and stays inside the channel.
     """
     apex = left = right = portals[0][0]
+    ax, ay = apex
+    lx, ly = left
+    rx, ry = right
     apex_i = left_i = right_i = 0
     path = [apex]
     i = 1
     n = len(portals)
     while i < n:
         pl, pr = portals[i]
-        # tighten the right side
-        if _cross(apex, right, pr) >= 0.0:
-            if apex == right or _cross(apex, left, pr) < 0.0:
-                right, right_i = pr, i
+        # tighten the right side: is pr left of (or on) the ray apex -> right?
+        px, py = pr
+        if (rx - ax) * (py - ay) - (ry - ay) * (px - ax) >= 0.0:
+            if apex == right or (lx - ax) * (py - ay) - (ly - ay) * (px - ax) < 0.0:
+                right, right_i, rx, ry = pr, i, px, py
             else:  # right crosses left: left becomes the new apex
                 path.append(left)
-                apex, apex_i = left, left_i
-                left = right = apex
-                left_i = right_i = apex_i
+                apex, apex_i, ax, ay = left, left_i, lx, ly
+                right, right_i, rx, ry = left, left_i, lx, ly
                 i = apex_i + 1
                 continue
-        # tighten the left side
-        if _cross(apex, left, pl) <= 0.0:
-            if apex == left or _cross(apex, right, pl) > 0.0:
-                left, left_i = pl, i
+        # tighten the left side: is pl right of (or on) the ray apex -> left?
+        px, py = pl
+        if (lx - ax) * (py - ay) - (ly - ay) * (px - ax) <= 0.0:
+            if apex == left or (rx - ax) * (py - ay) - (ry - ay) * (px - ax) > 0.0:
+                left, left_i, lx, ly = pl, i, px, py
             else:  # left crosses right: right becomes the new apex
                 path.append(right)
-                apex, apex_i = right, right_i
-                left = right = apex
-                left_i = right_i = apex_i
+                apex, apex_i, ax, ay = right, right_i, rx, ry
+                left, left_i, lx, ly = right, right_i, rx, ry
                 i = apex_i + 1
                 continue
         i += 1
