@@ -28,11 +28,13 @@ def test_paths_arrows_and_buffer_marks(swap_plan: Plan) -> None:
         for move, line, arrow in zip(swap_plan.moves, art.paths, art.arrows, strict=True):
             assert line.get_color() == pytest.approx(cols[move.object])
             xy = line.get_xydata()
-            assert xy[0].tolist() == list(move.path[0])  # starts at the current centre
+            r = swap_plan.instance.radius
+            start, end = np.asarray(move.path[0]), np.asarray(move.path[-1])
+            # the line runs from near the current centre to near the new one, along the path,
+            # stopping short of both so that the discs' numbers stay readable
+            assert 0 < np.linalg.norm(xy[0] - start) <= 0.5 * r + 1e-9
+            assert 0 < np.linalg.norm(xy[-1] - end) <= 0.5 * r + 1e-9
             assert tuple(arrow.xy) == pytest.approx(xy[-1])  # the head ends the line
-            # the line stops short of the end centre (so the number stays readable)
-            end = np.asarray(move.path[-1])
-            assert 0 < np.linalg.norm(xy[-1] - end) <= 0.45 * swap_plan.instance.radius + 1e-9
         assert [t.get_text() for t in art.steps] == ["1", "2", "3", "4"]
         assert ax.get_legend() is not None
     finally:

@@ -12,7 +12,8 @@ from rearrange.viz.moves import (
     buffer_flags,
     path_length,
     point_along,
-    trim_end,
+    sub_path,
+    trim,
 )
 
 L_PATH = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]])
@@ -31,11 +32,17 @@ def test_point_along_degenerate_paths() -> None:
     assert point_along(np.array([[1.0, 2.0], [1.0, 2.0]]), 0.3) == (1.0, 2.0)
 
 
-def test_trim_end_shortens_by_distance_but_at_most_half() -> None:
-    t = trim_end(L_PATH, 0.5)
-    assert path_length(t) == pytest.approx(3.5)
-    assert t[-1] == pytest.approx([3.0, 0.5])
-    assert path_length(trim_end(L_PATH, 10.0)) == pytest.approx(2.0)
+def test_trim_cuts_both_ends_along_the_path() -> None:
+    t = trim(L_PATH, 0.5, 0.5)
+    assert path_length(t) == pytest.approx(3.0)
+    assert t.tolist() == [[0.5, 0.0], [3.0, 0.0], [3.0, 0.5]]  # keeps the corner
+    assert path_length(trim(L_PATH, 10.0, 10.0)) == pytest.approx(4.0 / 3.0)  # a third left
+    assert trim(L_PATH, 0.0, 0.0) is L_PATH
+
+
+def test_sub_path_between_arc_lengths() -> None:
+    assert sub_path(L_PATH, 1.0, 2.0).tolist() == [[1.0, 0.0], [2.0, 0.0]]
+    assert sub_path(L_PATH, 2.5, 3.5).tolist() == [[2.5, 0.0], [3.0, 0.0], [3.0, 0.5]]
 
 
 def test_buffer_moves_of_the_example(swap_plan: Plan) -> None:

@@ -182,8 +182,13 @@ def render_frames(
 
         draw_regions(ax, graph)
     cols = style.object_colors(inst.n)
+    disc_alpha = style.REGION_DISC_ALPHA if graph is not None else 1.0
     art = draw_instance(
-        ax, inst, colors=cols, extra_buffers=buffer_ends(plan), disc_alpha=0.7 if graph else 1.0
+        ax,
+        inst,
+        colors=cols,
+        extra_buffers=buffer_ends(plan),
+        disc_alpha=disc_alpha,
     )
     flags = buffer_flags(plan)
     (trail,) = ax.plot([], [], linewidth=2.0, alpha=0.55, zorder=Z_GOALS + 0.5)
@@ -220,7 +225,7 @@ def render_frames(
         else:
             disc.set_edgecolor(style.darker(cols[obj]))
             disc.set_linewidth(1.0)
-            disc.set_alpha(0.7 if graph else 1.0)
+            disc.set_alpha(disc_alpha)
             disc.set_zorder(Z_DISCS)
             label.set_zorder(Z_LABELS)
 

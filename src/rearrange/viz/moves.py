@@ -39,17 +39,31 @@ def point_along(points: np.ndarray, fraction: float) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
-def trim_end(points: np.ndarray, distance: float) -> np.ndarray:
-    """The polyline without its last ``distance`` of arc length (at most half of it)."""
-    total = path_length(points)
-    if total <= 0 or distance <= 0:
-        return points
-    keep = max(total - distance, 0.5 * total)
+def sub_path(points: np.ndarray, start: float, stop: float) -> np.ndarray:
+    """The piece of the polyline between arc lengths ``start`` and ``stop`` (``0 <= start <=
+    stop <= length``), with the polyline's own corners in between."""
     seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    total = float(seg.sum())
+    if total <= 0:
+        return points
     cum = np.concatenate([[0.0], np.cumsum(seg)])
-    inner = points[cum < keep]
-    end = np.asarray(point_along(points, keep / total))
-    return np.vstack([inner, end])
+    first = np.asarray(point_along(points, start / total))
+    last = np.asarray(point_along(points, stop / total))
+    inner = points[(cum > start) & (cum < stop)]
+    return np.vstack([first, inner, last])
+
+
+def trim(points: np.ndarray, at_start: float, at_end: float) -> np.ndarray:
+    """The polyline without ``at_start`` of arc length at its start and ``at_end`` at its end.
+
+    On a short path the cuts shrink so that at least a third of it is left.
+    """
+    total = path_length(points)
+    cut = max(at_start, 0.0) + max(at_end, 0.0)
+    if total <= 0 or cut <= 0:
+        return points
+    scale = min(1.0, (2.0 / 3.0) * total / cut)
+    return sub_path(points, max(at_start, 0.0) * scale, total - max(at_end, 0.0) * scale)
 
 
 def ends_on_goal(instance: Instance, move: MoveLike) -> bool:

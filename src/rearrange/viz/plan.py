@@ -21,7 +21,7 @@ from rearrange.viz.instance import (
     label_fontsize,
     radius_in_points,
 )
-from rearrange.viz.moves import buffer_ends, buffer_flags, path_points, point_along, trim_end
+from rearrange.viz.moves import buffer_ends, buffer_flags, path_points, point_along, trim
 from rearrange.viz.source import PlanLike
 
 Z_PLAN_PATHS = 5.5  # above the discs, so paths crossing other discs stay visible
@@ -53,10 +53,10 @@ def draw_move_path(
 ) -> tuple[Line2D, Annotation]:
     """One move's polyline (solid to a goal, dashed to a buffer) with an arrow head at its end.
 
-    The line stops ``0.45 radius`` short of the end centre so that the arrow head points at
-    the disc's number instead of covering it.
+    The line starts and stops ``0.5 radius`` away from the centres so that it points at the
+    discs' numbers instead of running through them.
     """
-    points = trim_end(points, 0.45 * radius)
+    points = trim(points, 0.5 * radius, 0.5 * radius)
     halo = [patheffects.withStroke(linewidth=4.2, foreground="white", alpha=0.85)]
     (line,) = ax.plot(
         points[:, 0],

@@ -11,6 +11,7 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from rearrange.instance import Instance
+from rearrange.viz import style
 from rearrange.viz.animate import AnimationError, animate_plan
 from rearrange.viz.instance import draw_instance
 from rearrange.viz.layout import make_layout
@@ -60,6 +61,12 @@ def _title(source: Instance | PlanLike) -> str:
     return f"{prefix}{planner}{status}, {len(source.moves)} transfers ({parked} to a buffer)"
 
 
+def title_fontsize(title: str, width_px: int, dpi: int = 100, largest: float = 12.0) -> float:
+    """The font size (points) at which ``title`` fits the picture's width (DejaVu Sans)."""
+    per_char_px = 0.62 * dpi / 72  # average advance of DejaVu Sans at 1 pt
+    return float(max(5.0, min(largest, (width_px - 24) / (per_char_px * max(len(title), 1)))))
+
+
 def region_graph_for(source: Instance | PlanLike) -> Any:
     """The region graph over the instance's poses (plus a plan's buffer positions)."""
     from rearrange.problem import Problem
@@ -87,12 +94,14 @@ def still_figure(
     inst: Instance = plan.instance if plan is not None else source  # type: ignore[union-attr]
     if regions and graph is None:
         graph = region_graph_for(source)
+    wide = width_px >= 560  # room for the legend in one row
+    title = _title(source)
     lay = make_layout(
         inst,
         width_px=width_px,
         dpi=dpi,
         top_px=TITLE_PX,
-        bottom_px=LEGEND_PX if plan is not None else 0,
+        bottom_px=(LEGEND_PX if wide else 2 * LEGEND_PX - 8) if plan is not None else 0,
         right_px=COLORBAR_PX if graph is not None else 0,
     )
     fig, ax = lay.fig, lay.ax
@@ -106,14 +115,14 @@ def still_figure(
         cb.ax.tick_params(labelsize=8)
         n_levels = len(set(reg.depths)) if reg.depths else 1
         cb.set_ticks(range(max(reg.depths, default=0) + 1) if n_levels <= 12 else cb.get_ticks())
-        alpha = 0.45
+        alpha = style.REGION_DISC_ALPHA
     if plan is not None:
         draw_plan(ax, plan)
         fig.legend(
             handles=plan_legend_handles(),
             loc="lower center",
-            ncol=4,
-            fontsize=9,
+            ncol=4 if wide else 2,
+            fontsize=9 if wide else 8,
             frameon=False,
             bbox_to_anchor=(0.5, 0.0),
         )
@@ -122,10 +131,10 @@ def still_figure(
     fig.text(
         0.5,
         1 - (TITLE_PX / 2) / lay.height_px,
-        _title(source),
+        title,
         ha="center",
         va="center",
-        fontsize=12,
+        fontsize=title_fontsize(title, lay.width_px, dpi),
     )
     return fig
 

@@ -27,6 +27,8 @@ ADJACENCY_EDGE = "#c0392b"
 REGION_CMAP = "Blues"
 CAPTION_COLOR = "#222222"
 PROGRESS_COLOR = "#4c72b0"
+#: Disc opacity over a region graph, so the faces under the discs stay visible.
+REGION_DISC_ALPHA = 0.45
 
 # tab10 / tab20 without their grey entries
 _TAB10 = [i for i in range(10) if i != 7]
