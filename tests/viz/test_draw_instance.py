@@ -9,8 +9,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from conftest import close, dominant, read_rgb, rgb255
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from matplotlib.colors import to_rgba
 
+from rearrange.generation import generate_instance
 from rearrange.instance import Instance
 from rearrange.viz import draw_instance, object_colors, render_to_file, still_figure, style
 from rearrange.viz.layout import data_to_pixel
@@ -96,3 +99,18 @@ def test_png_pixels_show_holes_and_outside(lroom: Instance, tmp_path: Path) -> N
     assert close(img[r, c], [255, 255, 255])
     c, r = data_to_pixel(ax, 3.0, 3.0)  # inside, away from discs
     assert close(img[r, c], rgb255(to_rgba(style.WORKSPACE_FACE)))
+
+
+@settings(max_examples=6, deadline=None)
+@given(n=st.integers(1, 24), seed=st.integers(0, 10_000))
+def test_every_start_shows_its_colour_on_random_instances(n: int, seed: int) -> None:
+    inst = generate_instance(n, 0.15, width=900.0, height=600.0, seed=seed)
+    fig = still_figure(inst, width_px=480)
+    fig.canvas.draw()
+    img = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+    ax = fig.axes[0]
+    rp = radius_px(ax, inst)
+    cols = [rgb255(c) for c in object_colors(n)]
+    for i, (x, y) in enumerate(inst.starts):
+        col, row = data_to_pixel(ax, x, y)
+        assert close(dominant(img, col, row, 0.5 * rp, 0.85 * rp), cols[i]), (n, seed, i)
