@@ -65,10 +65,14 @@ can never hold them at the same time, so their intervals are disjoint in every p
    ``C_e`` are tested (a pose off that walk cannot make it fail).  The tests repeat until no
    precedence is added.  Interior intervals (two routed discs at buffers) give disjunctions
    and are left to the search.
-3. *Dead states.*  In a reached state, every event still to come must succeed with at least
-   ``C_e``, the final poses of the discs that are done, and the poses of discs whose next
-   event is forced after ``e``.  If one fails, nothing that happens later can make it succeed
-   (those poses stay occupied), so the state is dead and not expanded.
+3. *Dead states.*  Every event still to come must succeed with at least its ``C_e`` (which
+   along the search also holds the final poses of the discs that are done and the poses of
+   discs whose next event is forced after ``e``).  If one fails, nothing that happens later
+   can make it succeed (those poses stay occupied), so the state is dead and not expanded.
+   Rules 1-3 are not only applied at the root: a child inherits its parent's precedences and
+   certain poses, adds what its move makes certain, and re-runs rule 2 to a fixed point for
+   the events whose walks the new poses fall on (:class:`_Propagator`).  Everything derived
+   in a state holds in all its descendants, so the propagation is incremental and sound.
 4. *Move order.*  Events whose goal pose lies on few other discs' paths (and whose source lies
    on many) are tried first.  Order changes only which plan is found first, never whether one
    is found.
@@ -82,8 +86,8 @@ Examples
 --------
 >>> from rearrange.planners.dp import MonotoneSearch            # doctest: +SKIP
 >>> search = MonotoneSearch(problem.graph(), goals=range(n, 2 * n))  # doctest: +SKIP
->>> res = search.search()                                       # plain monotone problem
->>> res = search.search(current=arr, routes={3: (2 * n,)})      # disc 3 via buffer 2n
+>>> res = search.search()  # plain monotone problem           # doctest: +SKIP
+>>> res = search.search(arr, routes={3: (2 * n,)})  # disc 3 via buffer 2n  # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -213,16 +217,22 @@ class _BitQuery:
             return True, (fs,), labels[fs], 0
         cover, neigh = self.cover, self.neigh
         blocked = 0
-        for p in _bits(occupied):
-            blocked |= cover[p]
+        m = occupied
+        while m:
+            low = m & -m
+            blocked |= cover[low.bit_length() - 1]
+            m ^= low
         target = 1 << fd
         reach = frontier = 1 << fs
         layers = [frontier]
         seen_nb = 0
         while frontier:
             nb = 0
-            for f in _bits(frontier):
-                nb |= neigh[f]
+            m = frontier
+            while m:
+                low = m & -m
+                nb |= neigh[low.bit_length() - 1]
+                m ^= low
             seen_nb |= nb
             new = nb & ~reach & ~blocked
             if new & target:
@@ -691,12 +701,23 @@ class _Propagator:
             )
         touched = hit[0]
         tmask = touched
-        holders = self.holders
-        for p in _bits(touched & self.held_mask):
+        holders, obj_mask, n_ev = self.holders, self.obj_mask, self.n_ev
+        state = self.state
+        pe, se = self.pred[e], self.succ[e]
+        rest = touched & self.held_mask
+        while rest:
+            low = rest & -rest
+            rest ^= low
+            p = low.bit_length() - 1
             for j, m in holders[p]:
                 if j == o:
                     continue
-                lo, hi = self._range(e, j)
+                mask = obj_mask[j]
+                lo = (state & mask).bit_count()
+                x = (pe & mask).bit_count()
+                if x > lo:
+                    lo = x
+                hi = n_ev[j] - (se & mask).bit_count()
                 if lo >= hi or (m != lo and m != hi):
                     continue
                 if p == a:
@@ -713,6 +734,7 @@ class _Propagator:
                 else:
                     self.add(e, self.event_ids[j][hi - 1])  # e before j enters pose p
                 base = self.cert[e]
+                pe, se = self.pred[e], self.succ[e]
         self.tmask[e] = tmask
         if self.root_touched[e] == 0:
             self.root_touched[e] = touched
