@@ -121,3 +121,40 @@ def test_real_process(sweep, tmp_path):
         [EXE, "bench", str(tmp_path / "nope.toml")], capture_output=True, text=True, timeout=60
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1
+
+
+def test_ctrl_c_stops_runs_in_flight_and_says_resume(tmp_path):
+    import signal
+    import time
+
+    import psutil
+
+    path = tmp_path / "hang.toml"
+    path.write_text(
+        SWEEP.replace("time_limit = 0.5", "time_limit = 60").replace(
+            'name = "bench_crash"', 'name = "bench_sleep"'
+        )
+    )
+    proc = subprocess.Popen(
+        [EXE, "bench", str(path), "-o", str(tmp_path / "res"), "--jobs", "2", "--no-progress"],
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    runs = tmp_path / "res" / "runs.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:  # the echo runs are done, two sleepers are in flight
+        if runs.exists() and len(runs.read_text().splitlines()) >= 1:
+            kids = psutil.Process(proc.pid).children(recursive=True)
+            if len(kids) >= 3:
+                break
+        time.sleep(0.1)
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 10
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1].startswith("error: interrupted")
+    assert "--resume" in err
+    time.sleep(0.5)
+    alive = [k for k in kids if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
+    assert alive == []

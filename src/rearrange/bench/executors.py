@@ -47,7 +47,8 @@ class LocalExecutor:
                 if len(running) >= self.jobs:
                     break
             while running:
-                done, running = wait(running, return_when=FIRST_COMPLETED)
+                # a timeout keeps the main thread in Python code, so Ctrl-C is handled at once
+                done, running = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
                 for fut in done:
                     row = fut.result()
                     if row is not None:

@@ -185,10 +185,11 @@ def _supervise(task: Task, proc: Any, recv: Any, t0: float) -> dict[str, Any] | 
                     peak_vm_extra = max(peak_vm_extra, mem.vms - vm_base)
             except (psutil.Error, OSError):
                 ps = None
+        if _CANCEL.is_set():
+            _kill(proc)
+            return None
         now = time.perf_counter()
-        limit = (
-            t0 + STARTUP_LIMIT if started is None else started + task.time_limit + task.grace + 0.0
-        )
+        limit = t0 + STARTUP_LIMIT if started is None else started + task.time_limit + task.grace
         if now > limit:
             _kill(proc)
             info.update(status="killed", time=round(now - (started or t0), 6))
