@@ -55,3 +55,21 @@ def test_a_plan_without_moves_still_renders(swap_plan: Plan, tmp_path: Path) -> 
     render_to_file(empty, tmp_path / "empty.gif", fps=5)
     with Image.open(tmp_path / "empty.gif") as im:
         assert im.n_frames == 2  # the start and end holds
+
+
+def test_plan_over_regions_shows_faces_through_the_discs(swap_plan: Plan) -> None:
+    from matplotlib.patches import Circle, PathPatch
+
+    from rearrange.viz.style import REGION_DISC_ALPHA
+
+    fig = still_figure(swap_plan, regions=True)
+    ax, cbar = fig.axes
+    discs = [
+        p for p in ax.patches if isinstance(p, Circle) and str(p.get_gid()).startswith("start")
+    ]
+    faces = [
+        p for p in ax.patches if isinstance(p, PathPatch) and str(p.get_gid()).startswith("face")
+    ]
+    assert len(discs) == 3 and all(d.get_alpha() == REGION_DISC_ALPHA for d in discs)
+    assert len(faces) > 9  # the plan's buffer at (3, 6.5) is a pose too: more faces
+    assert [t.get_text() for t in cbar.get_yticklabels()][:3] == ["0", "1", "2"]

@@ -124,17 +124,26 @@ def draw_plan(
     numbers: bool = True,
     steps: bool = True,
     legend: bool = False,
+    disc_alpha: float = 1.0,
 ) -> PlanArtists:
     """Draw ``plan`` on ``ax``: its instance, then every move's path as an arrowed line.
 
     Moves that end on their object's goal are solid lines; moves that park the object
     elsewhere (buffer moves) are dashed and leave a dotted "parked" disc outline at the
-    buffer.  ``steps`` puts the move's number (1-based) at the middle of each path.
+    buffer.  ``steps`` puts the move's number (1-based) at the middle of each path;
+    ``disc_alpha`` below 1 lets what is under the discs show (a region graph).
     """
     inst = plan.instance
     cols = list(colors) if colors is not None else style.object_colors(inst.n)
     inst_art = (
-        draw_instance(ax, inst, colors=cols, numbers=numbers, extra_buffers=buffer_ends(plan))
+        draw_instance(
+            ax,
+            inst,
+            colors=cols,
+            numbers=numbers,
+            extra_buffers=buffer_ends(plan),
+            disc_alpha=disc_alpha,
+        )
         if show_instance
         else None
     )

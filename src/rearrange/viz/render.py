@@ -113,11 +113,12 @@ def still_figure(
         cb = fig.colorbar(reg.mappable, cax=lay.cax)
         cb.set_label("poses covering the face", fontsize=9)
         cb.ax.tick_params(labelsize=8)
-        n_levels = len(set(reg.depths)) if reg.depths else 1
-        cb.set_ticks(range(max(reg.depths, default=0) + 1) if n_levels <= 12 else cb.get_ticks())
+        deepest = max(reg.depths, default=0)
+        if deepest <= 12:  # one tick per depth; deeper scales keep matplotlib's ticks
+            cb.set_ticks(range(deepest + 1))
         alpha = style.REGION_DISC_ALPHA
     if plan is not None:
-        draw_plan(ax, plan)
+        draw_plan(ax, plan, disc_alpha=alpha)
         fig.legend(
             handles=plan_legend_handles(),
             loc="lower center",
