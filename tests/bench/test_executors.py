@@ -44,6 +44,7 @@ def test_jobs_must_be_positive():
         make_executor("local", address="1.2.3.4:6379")
 
 
+@pytest.mark.slow
 def test_one_and_two_jobs_give_the_same_rows(write_config, tmp_path):
     cfg = load_config(write_config(PLANNERS))
     a = run_sweep(cfg, tmp_path / "a", jobs=1, progress=False)

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from bench_helpers import planner_block
 
 from rearrange.bench.config import load_config
@@ -46,6 +47,7 @@ def test_resume_runs_only_what_is_missing(write_config, tmp_path):
     assert done.skipped == 12 and done.rows == []
 
 
+@pytest.mark.slow
 def test_killed_sweep_is_finished_by_resume(write_config, tmp_path):
     """SIGKILL the whole `rearrange bench` process mid-sweep; --resume completes it."""
     header = 'name = "t"\ntime_limit = 0.3\ngrace = 0.3\n'

@@ -105,6 +105,7 @@ def test_report_without_results(capsys, tmp_path):
     one_line_error(err, "holds no results")
 
 
+@pytest.mark.slow
 def test_real_process(sweep, tmp_path):
     out = tmp_path / "res"
     proc = subprocess.run(
