@@ -11,14 +11,18 @@ Speed comes from doing little work for the common case and more only when needed
 that each can only *remove* freedom (so a path found at any stage is valid):
 
 1. the straight segment, if an exact test shows it is clear;
-2. coarse containing 16-gons, only for the obstacles near a corridor around the straight line
-   (or around a ``guide`` polyline such as the region graph's walk);
-3. wider corridors;
-4. the whole free space with *refined* polygons: wherever a circle comes within ``0.08 * 2r``
-   of another circle or of a wall, its polygon uses the fine resolution of 64 segments per
-   quarter circle (vertex radius ``2r / cos(pi / 256)``, overshoot ``7.6e-5 * 2r``); far from
-   everything else the coarse overshoot cannot close a passage.  Only this last stage may
-   answer "no path".
+2. corridors round the straight segment (or round a ``guide`` polyline derived from the
+   region graph's face walk), with only the obstacles near them (see :data:`GUIDED` and
+   :data:`STRAIGHT`);
+3. without a guide, small boxes round each endpoint: an endpoint shut in a closed pocket
+   proves "no path" cheaply;
+4. the whole free space, first with coarse polygons, then with *refined* ones.
+
+Coarse polygons are 16-gons (overshoot 1.96 %).  Refined ones keep that resolution only where
+a circle is farther than ``0.08 * 2r`` from every other circle and wall (there the overshoot
+cannot close a passage) and use 64 segments per quarter circle elsewhere (vertex radius
+``2r / cos(pi / 256)``, overshoot ``7.6e-5 * 2r``, less than the region graph's inflation of
+``1.5e-4``).  Only refined stages may answer "no path".
 
 Start and goal may touch obstacles (discs exactly ``2r`` apart) or walls: every polygon that
 could contain the start or goal gets a tangent edge exactly in their direction, so the point
@@ -33,6 +37,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
+import shapely.errors
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
@@ -54,6 +59,8 @@ NEAR = 0.08
 GUIDED = ((1.1, True), (3.0, False))
 #: The same round the straight segment from start to goal, without a guide.
 STRAIGHT = ((1.1, False), (3.0, False))
+#: Then the whole free space: coarse polygons (often enough), then refined (the last word).
+FULL = (False, True)
 #: Half-sizes of the boxes around each endpoint tested for a closed pocket, in units of ``2r``.
 POCKETS = (1.5, 4.0)
 #: Relative tolerance (times the instance size) of point location and exact self-checks.
@@ -170,7 +177,12 @@ class _Context:
                     return path
                 if closed:
                     return None
-        return self._stage(None, np.arange(len(obs)), refined=True)[0]
+        everything = np.arange(len(obs))
+        for refined in FULL:
+            path, closed = self._stage(None, everything, refined=refined)
+            if path is not None or refined:
+                return path
+        return None
 
     def _endpoint_slack(self) -> float | None:
         """How far start and goal already fall short of exact clearance (``None``: collide).
@@ -228,6 +240,14 @@ class _Context:
         of this stage's space does not reach the window's edge and lacks the other endpoint,
         so a larger window at the same resolution cannot help.
         """
+        try:
+            return self._stage_geometry(window, sel, refined)
+        except shapely.errors.GEOSException:  # a degenerate overlay: this stage gives up
+            return None, False
+
+    def _stage_geometry(
+        self, window: shapely.Geometry | None, sel: np.ndarray, refined: bool
+    ) -> tuple[list[Point] | None, bool]:
         fs = self.free_space
         if fs.is_empty or fs.area <= 0:
             return None, True
@@ -397,7 +417,8 @@ class _Context:
         band_hi: list[np.ndarray] = []
         band_row: list[np.ndarray] = []
         # circle-circle bands: points of circle i within delta of disc j, not deep inside it
-        diff = centres[None, :, :] - centres[:, None, :]
+        # (j ranges over every obstacle, also those outside this stage's window)
+        diff = self.obstacles[None, :, :] - centres[:, None, :]
         dist = np.hypot(diff[..., 0], diff[..., 1])
         ii, jj = np.nonzero((dist < 2 * R + delta) & (dist > 0))
         if len(ii):
