@@ -9,6 +9,8 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rearrange.check import check_moves
 from rearrange.generation import generate_instance
@@ -381,3 +383,31 @@ def test_agrees_with_region_graph(n, density, seeds):
     assert counts["graph only"] == 0, counts
     assert counts["path only"] <= 0.01 * sum(counts.values()), counts
     assert counts["yes/yes"] > 0 and counts["no/no"] > 0, counts
+
+
+# ---------------------------------------------------------------------- property test
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    k=st.integers(0, 12),
+    touching=st.booleans(),
+)
+def test_property_small_rooms(seed, k, touching):
+    """Random small rooms: any path returned is exactly valid; a clear room always has one."""
+    rng = np.random.default_rng(seed)
+    r = 1.0
+    w, h = rng.uniform(6, 14, size=2)
+    inst = rect(float(w), float(h), r)
+    lo, hi = np.array([r, r]), np.array([w - r, h - r])
+    start, goal = rng.uniform(lo, hi), rng.uniform(lo, hi)
+    obs = rng.uniform(lo, hi, size=(k, 2))
+    if touching and k:  # put the first obstacle exactly 2r from the start
+        a = rng.uniform(0, 2 * math.pi)
+        obs[0] = start + 2 * r * np.array([math.cos(a), math.sin(a)])
+    keep = (np.hypot(*(obs - start).T) >= 2 * r) & (np.hypot(*(obs - goal).T) >= 2 * r)
+    obs = obs[keep]
+    path = find_path(inst, start, goal, obs)
+    if path is not None:
+        assert_valid_path(inst, path, start, goal, obs)
+    elif len(obs) == 0:
+        pytest.fail("an empty room must have a path")
