@@ -74,80 +74,107 @@ def _shared_midpoint(face_a: Any, face_b: Any) -> tuple[float, float] | None:
     return (p.x, p.y)
 
 
+class FaceRouter:
+    """Polylines that stay inside one face; the face's triangulation is built once, lazily."""
+
+    def __init__(self, face: Any) -> None:
+        self.face = face
+        x0, y0, x1, y1 = face.bounds
+        self.room = face.buffer(1e-6 * max(x1 - x0, y1 - y0, 1e-12))
+        shapely.prepare(self.room)
+        self._tris: np.ndarray | None = None
+        self._corners: list[np.ndarray] = []
+        self._by_edge: dict[tuple[Any, Any], list[int]] = {}
+
+    def fits(self, p: Sequence[float], q: Sequence[float]) -> bool:
+        """Does the straight segment ``p``-``q`` stay inside the face?"""
+        return bool(self.room.covers(shapely.LineString([p, q])))
+
+    @staticmethod
+    def _key(c: np.ndarray, i: int) -> tuple[Any, Any]:
+        a, b = tuple(c[i]), tuple(c[(i + 1) % 3])
+        return (a, b) if a <= b else (b, a)
+
+    def _triangulate(self) -> np.ndarray:
+        if self._tris is None:
+            tris = shapely.get_parts(shapely.constrained_delaunay_triangles(self.face))
+            self._tris = np.asarray(tris, dtype=object)
+            self._corners = [np.round(np.asarray(t.exterior.coords)[:3], 12) for t in tris]
+            for k, c in enumerate(self._corners):
+                for i in range(3):
+                    self._by_edge.setdefault(self._key(c, i), []).append(k)
+        return self._tris
+
+    def route(self, a: Sequence[float], b: Sequence[float]) -> np.ndarray:
+        """A polyline from ``a`` to ``b`` inside the face (``a``, ``b`` in or on it).
+
+        A straight segment when it fits; otherwise the triangles (constrained Delaunay) from
+        ``a``'s to ``b``'s are joined through the midpoints of their shared edges, and the
+        chain is pulled tight wherever a straight cut stays inside.
+        """
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        if self.fits(a, b):
+            return np.asarray([a, b])
+        tris = self._triangulate()
+        if len(tris) == 0:
+            return np.asarray([a, b])
+        start = int(np.argmin(shapely.distance(tris, shapely.Point(a))))
+        goal = int(np.argmin(shapely.distance(tris, shapely.Point(b))))
+        via: dict[int, tuple[int, np.ndarray]] = {start: (-1, a)}
+        queue = deque([start])
+        while queue and goal not in via:
+            k = queue.popleft()
+            c = self._corners[k]
+            for i in range(3):
+                for nb in self._by_edge[self._key(c, i)]:
+                    if nb not in via:
+                        via[nb] = (k, (c[i] + c[(i + 1) % 3]) / 2)
+                        queue.append(nb)
+        if goal not in via:
+            return np.asarray([a, b])
+        chain = [b]
+        k = goal
+        while k != start:
+            k, point = via[k]
+            chain.append(point)
+        chain.append(a)
+        chain.reverse()
+        out = [chain[0]]  # string pulling: jump to the farthest point still in plain sight
+        i = 0
+        while i < len(chain) - 1:
+            j = len(chain) - 1
+            while j > i + 1 and not self.fits(chain[i], chain[j]):
+                j -= 1
+            out.append(chain[j])
+            i = j
+        return np.asarray(out)
+
+
 def route_inside(face: Any, a: Sequence[float], b: Sequence[float]) -> np.ndarray:
-    """A polyline from ``a`` to ``b`` that stays inside ``face`` (``a``, ``b`` in or on it).
-
-    A straight segment when it fits; otherwise the face is triangulated (constrained
-    Delaunay), the triangles from ``a``'s to ``b``'s are joined through the midpoints of
-    their shared edges, and the chain is shortened wherever a straight cut stays inside.
-    """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    x0, y0, x1, y1 = face.bounds
-    room = face.buffer(1e-6 * max(x1 - x0, y1 - y0, 1e-12))
-
-    def fits(p: np.ndarray, q: np.ndarray) -> bool:
-        return bool(room.covers(shapely.LineString([p, q])))
-
-    if fits(a, b):
-        return np.asarray([a, b])
-    tris = list(shapely.get_parts(shapely.constrained_delaunay_triangles(face)))
-    if not tris:
-        return np.asarray([a, b])
-    arr = np.asarray(tris, dtype=object)
-    start = int(np.argmin(shapely.distance(arr, shapely.Point(a))))
-    goal = int(np.argmin(shapely.distance(arr, shapely.Point(b))))
-    corners = [np.round(np.asarray(t.exterior.coords)[:3], 12) for t in tris]
-    by_edge: dict[tuple[tuple[float, float], tuple[float, float]], list[int]] = {}
-    for k, c in enumerate(corners):
-        for i in range(3):
-            key = tuple(sorted((tuple(c[i]), tuple(c[(i + 1) % 3]))))
-            by_edge.setdefault(key, []).append(k)  # type: ignore[arg-type]
-    via: dict[int, tuple[int, np.ndarray]] = {start: (-1, a)}
-    queue = deque([start])
-    while queue and goal not in via:
-        k = queue.popleft()
-        c = corners[k]
-        for i in range(3):
-            key = tuple(sorted((tuple(c[i]), tuple(c[(i + 1) % 3]))))
-            for nb in by_edge[key]:  # type: ignore[index]
-                if nb not in via:
-                    via[nb] = (k, (c[i] + c[(i + 1) % 3]) / 2)
-                    queue.append(nb)
-    if goal not in via:
-        return np.asarray([a, b])
-    chain = [b]
-    k = goal
-    while k != start:
-        k, point = via[k]
-        chain.append(point)
-    chain.append(a)
-    chain.reverse()
-    out = [chain[0]]  # string pulling: jump to the farthest point still in plain sight
-    i = 0
-    while i < len(chain) - 1:
-        j = len(chain) - 1
-        while j > i + 1 and not fits(chain[i], chain[j]):
-            j -= 1
-        out.append(chain[j])
-        i = j
-    return np.asarray(out)
+    """A polyline from ``a`` to ``b`` that stays inside ``face`` (see :class:`FaceRouter`)."""
+    return FaceRouter(face).route(a, b)
 
 
 def adjacency_polyline(
-    face_a: Any, face_b: Any, point_a: np.ndarray, point_b: np.ndarray
+    face_a: Any,
+    face_b: Any,
+    point_a: np.ndarray,
+    point_b: np.ndarray,
+    routers: tuple[FaceRouter, FaceRouter] | None = None,
 ) -> np.ndarray:
     """A line from ``point_a`` to ``point_b`` through the middle of the faces' shared boundary.
 
-    Each half runs inside its own face (see :func:`route_inside`), so the drawn edge never
-    cuts across walls, holes or other faces, as a straight line between the face points of
-    two non-convex faces (crescents, an L-shaped room) would.
+    Each half runs inside its own face (see :class:`FaceRouter`; pass ``routers`` to reuse
+    them), so the drawn edge never cuts across walls, holes or other faces, as a straight
+    line between the face points of two non-convex faces (crescents, an L-shaped room) would.
     """
     mid = _shared_midpoint(face_a, face_b)
     if mid is None:
         return np.asarray([point_a, point_b], dtype=float)
-    first = route_inside(face_a, point_a, mid)
-    second = route_inside(face_b, mid, point_b)
+    ra, rb = routers if routers is not None else (FaceRouter(face_a), FaceRouter(face_b))
+    first = ra.route(point_a, mid)
+    second = rb.route(mid, point_b)
     return np.vstack([first, second[1:]])
 
 
@@ -170,9 +197,10 @@ def draw_regions(
     depths = [int(graph.face_depth(f)) for f in range(n)]
     scale = depth_scale(max(depths, default=0), cmap)
     art = RegionArtists(depths=depths, mappable=scale)
+    polys = [graph.face_polygon(f) for f in range(n)]
     for f in range(n):
         patch = polygon_patch(
-            graph.face_polygon(f),
+            polys[f],
             facecolor=scale.to_rgba(depths[f]),
             edgecolor="#ffffff",
             linewidth=0.4,
@@ -180,13 +208,24 @@ def draw_regions(
             zorder=Z_REGIONS,
             gid=f"face-{f}",
         )
-        ax.add_patch(patch)
+        ax.add_artist(patch)  # not add_patch: data limits are updated once, below
         art.faces.append(patch)
+    if n:
+        bounds = np.asarray([p.bounds for p in polys if not p.is_empty], dtype=float)
+        if len(bounds):
+            ax.update_datalim([bounds[:, :2].min(axis=0), bounds[:, 2:].max(axis=0)])
+            ax.autoscale_view()
     pts = np.asarray([graph.face_point(f) for f in range(n)], dtype=float).reshape(-1, 2)
     if adjacency and n:
-        polys = [graph.face_polygon(f) for f in range(n)]
+        routers: dict[int, FaceRouter] = {}
+
+        def router(f: int) -> FaceRouter:
+            if f not in routers:
+                routers[f] = FaceRouter(polys[f])
+            return routers[f]
+
         segs = [
-            adjacency_polyline(polys[f], polys[g], pts[f], pts[g])
+            adjacency_polyline(polys[f], polys[g], pts[f], pts[g], (router(f), router(int(g))))
             for f in range(n)
             for g in graph.neighbors[f]
             if f < int(g) < n
