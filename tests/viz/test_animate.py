@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import imageio.v2
 import imageio_ffmpeg
 import numpy as np
 import pytest
@@ -175,6 +176,12 @@ def test_mp4_opens_with_the_expected_frames(swap_plan: Plan, tmp_path: Path) -> 
     parked = dominant(frames[end_of_move2], c, r, 6, 10)
     assert close(parked, cols[0], 30)  # object 0 sits on the buffer (lossy video: loose)
     assert not close(dominant(frames[0], c, r, 6, 10), cols[0], 60)
+    reader = imageio.v2.get_reader(out)  # and imageio itself opens it
+    try:
+        assert reader.count_frames() == n and reader.get_meta_data()["fps"] == FPS
+        assert np.array_equal(reader.get_data(end_of_move2), frames[end_of_move2])
+    finally:
+        reader.close()
 
 
 def test_blitted_frames_equal_full_redraws(swap_plan: Plan) -> None:
