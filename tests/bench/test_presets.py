@@ -27,7 +27,8 @@ def test_paper_monotone():
         ("ip", {}),
     ]
     assert c.time_limit == 30
-    assert set(c.report.success) == {"solved", "infeasible"}
+    assert set(c.report.success) == {"solved", "proved_infeasible"}
+    assert c.report.reference == ["dfs_dp (plain)", "mrs"]
 
 
 def test_paper_nonmonotone():

@@ -57,3 +57,26 @@ def test_table_and_bar_render():
             bar.advance(r)
     assert bar.done == 4 and bar.failures == 1
     assert "failures: 1" in buf.getvalue()
+
+
+def test_proved_infeasible_counts_only_complete_planners():
+    rows = [
+        {
+            "planner": "dfs_dp",
+            "n_objects": 5,
+            "density": 0.1,
+            "status": "infeasible",
+            "planner_complete": True,
+            "time": 0.1,
+        },
+        {
+            "planner": "fmrs",
+            "n_objects": 5,
+            "density": 0.1,
+            "status": "infeasible",
+            "planner_complete": False,
+            "time": 0.1,
+        },
+    ]
+    f = summary_frame(rows, success=["solved", "proved_infeasible"])
+    assert dict(zip(f.planner, f.success, strict=True)) == {"dfs_dp": 1.0, "fmrs": 0.0}

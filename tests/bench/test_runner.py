@@ -20,6 +20,7 @@ def test_solved_run_has_identity_measurements_and_provenance(tmp_path):
     assert row["n_objects"] == 3 and row["density"] == 0.1
     assert row["measured_density"] == pytest.approx(0.1, rel=1e-6)
     assert row["planner"] == "bench_echo" and row["seed"] == 4
+    assert row["planner_complete"] is False and row["planner_optimal"] is False
     assert row["peak_memory_mib"] > 1 and row["time"] >= 0 and row["host"] and row["version"]
     assert not (tmp_path / "logs").exists() or not list((tmp_path / "logs").iterdir())
 

@@ -51,6 +51,10 @@ STATUSES = (
     "generation_failed",
 )
 
+#: A success criterion beside the statuses: ``infeasible`` from a planner declared complete
+#: (a proof, for ``dfs_dp`` that no monotone plan exists), not an incomplete one giving up.
+PROVED_INFEASIBLE = "proved_infeasible"
+
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
 
 DEFAULT_SOLVER = "rearrange.planners.run:solve"
@@ -129,8 +133,9 @@ class ReportOptions(_Strict):
     @classmethod
     def _known_statuses(cls, v: list[str]) -> list[str]:
         for i, s in enumerate(v):
-            if s not in STATUSES:
-                raise ValueError(f"success[{i}]: unknown status {s!r} (statuses: {STATUSES})")
+            if s not in (*STATUSES, PROVED_INFEASIBLE):
+                known = ", ".join((*STATUSES, PROVED_INFEASIBLE))
+                raise ValueError(f"success[{i}]: unknown status {s!r} (statuses: {known})")
         return v
 
 

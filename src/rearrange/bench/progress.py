@@ -22,6 +22,20 @@ from rich.table import Table
 FAILURES = ("error", "invalid", "killed", "crashed", "out_of_memory")
 
 
+def success_mask(df: pd.DataFrame, success: Iterable[str]) -> pd.Series:
+    """Which rows count as a success: their status is listed, or they are a proof.
+
+    ``proved_infeasible`` in ``success`` counts ``infeasible`` rows of planners declared
+    complete (column ``planner_complete``), not those of incomplete planners giving up.
+    """
+    wanted = set(success)
+    ok = df["status"].isin(wanted - {"proved_infeasible"})
+    if "proved_infeasible" in wanted and "planner_complete" in df.columns:
+        complete = df["planner_complete"].map(lambda v: v is True or v == 1 or v == "True")
+        ok |= (df["status"] == "infeasible") & complete
+    return ok
+
+
 class SweepProgress:
     """A rich progress bar: done/total, failures so far, elapsed time and ETA."""
 
@@ -80,7 +94,7 @@ def summary_frame(
         )
     ok = set(success)
     df = df.copy()
-    df["_ok"] = df["status"].isin(ok)
+    df["_ok"] = success_mask(df, ok)
     df["_fail"] = df["status"].isin(FAILURES)
     df["time"] = pd.to_numeric(df.get("time"), errors="coerce")
     df["transfers"] = pd.to_numeric(df.get("transfers"), errors="coerce")

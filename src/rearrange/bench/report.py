@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from rearrange.bench.progress import success_mask
 from rearrange.bench.store import ResultStore, StoreError, load_results
 
 METRICS = {
@@ -34,7 +35,7 @@ def prepare(df: pd.DataFrame, report: dict[str, Any]) -> pd.DataFrame:
     """Add the columns the figures need: ``ok`` (a success), ``panel`` (its panel's name)."""
     df = df.copy()
     success = set(report.get("success") or ["solved"])
-    df["ok"] = df["status"].isin(success)
+    df["ok"] = success_mask(df, success)
     for col in (
         "time",
         "transfers",

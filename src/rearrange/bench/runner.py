@@ -339,10 +339,22 @@ def _child_run(task: Task, conn: Any, vm_base: int | None, vm_limit: int | None)
         return {"status": "error", "message": msg, "time": _since(t0)}
     wall = _since(t0)
     out = outcome_row(outcome, instance.n)
+    out.update(_capabilities(task.planner))
     out.setdefault("time", wall)
     if out.get("time") is None:
         out["time"] = wall
     return out
+
+
+def _capabilities(planner: str) -> dict[str, Any]:
+    """The planner's declared promises, so a report can tell a proof from giving up."""
+    try:
+        from rearrange.planners.base import get_planner
+
+        caps = get_planner(planner).capabilities
+    except Exception:
+        return {}
+    return {"planner_complete": bool(caps.complete), "planner_optimal": bool(caps.optimal)}
 
 
 def _die_with_parent() -> None:

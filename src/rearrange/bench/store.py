@@ -43,6 +43,8 @@ COLUMNS = [
     "planner",
     "planner_name",
     "planner_params",
+    "planner_complete",
+    "planner_optimal",
     "n_buffers",
     "seed",
     "status",

@@ -44,6 +44,7 @@ def run_sweep(
     """
     store = ResultStore(out_dir)
     ex = make_executor(executor, jobs=jobs, address=address)
+    previous = store.config() if resume else None
     done = store.open(config.to_json_dict(), resume=resume)
     tasks = config.tasks()
     todo = [t for t in tasks if t.key not in done]
@@ -51,6 +52,11 @@ def run_sweep(
     console = console or Console(stderr=True)
     if result.skipped:
         console.print(f"resuming: {result.skipped} of {len(tasks)} runs already done")
+    if previous is not None and previous != config.to_json_dict():
+        console.print(
+            "note: the configuration differs from the stored one; runs already done are kept "
+            "as they are (their rows hold the limits they ran with)"
+        )
     log_dir = store.folder / "logs"
     with SweepProgress(len(todo), console=console, enabled=progress) as bar:
         for row in ex.map(todo, log_dir):
