@@ -2,13 +2,13 @@
 
 Each object gets one colour (its start disc is filled with it, its goal is a dashed outline of
 it); the palettes skip greys so that objects never look like obstacles or buffer marks.
+
+Nothing here picks a matplotlib backend: the pictures this package makes use
+``matplotlib.figure.Figure`` with the Agg canvas directly (no pyplot, no screen), so importing
+``rearrange.viz`` leaves a user's own backend (a notebook's, a GUI's) alone.
 """
 
 from __future__ import annotations
-
-import matplotlib
-
-matplotlib.use("Agg")  # no screen: every picture is rendered off-screen
 
 import numpy as np
 from matplotlib import colormaps
