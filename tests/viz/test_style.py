@@ -37,3 +37,15 @@ def test_label_colour_contrasts() -> None:
 def test_darker_keeps_alpha_and_darkens() -> None:
     r, g, b, a = darker((0.5, 0.6, 1.0, 0.7))
     assert a == 0.7 and r < 0.5 and g < 0.6 and b < 1.0
+
+
+def test_importing_viz_leaves_the_users_backend_alone() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import matplotlib, sys; matplotlib.use('svg'); import rearrange.viz; "
+        "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["svg", "False"]
