@@ -114,3 +114,15 @@ def test_every_start_shows_its_colour_on_random_instances(n: int, seed: int) -> 
     for i, (x, y) in enumerate(inst.starts):
         col, row = data_to_pixel(ax, x, y)
         assert close(dominant(img, col, row, 0.5 * rp, 0.85 * rp), cols[i]), (n, seed, i)
+
+
+def test_without_numbers_the_centre_pixel_has_the_objects_colour(swap: Instance) -> None:
+    from rearrange.viz.layout import make_layout
+
+    lay = make_layout(swap, width_px=360)
+    draw_instance(lay.ax, swap, numbers=False)
+    lay.fig.canvas.draw()
+    img = np.asarray(lay.fig.canvas.buffer_rgba())[..., :3]
+    for i, (x, y) in enumerate(swap.starts):
+        col, row = data_to_pixel(lay.ax, x, y)
+        assert close(img[row, col], rgb255(object_colors(swap.n)[i]), 1), i
