@@ -9,8 +9,8 @@ import imageio.v2
 import imageio_ffmpeg
 import numpy as np
 import pytest
-from conftest import close, dominant, read_rgb, rgb255
 from PIL import Image
+from vizhelpers import close, dominant, read_rgb, rgb255
 
 from rearrange.plan import Plan, parse_plan
 from rearrange.viz import AnimationError, animate_plan, object_colors, plan_timeline

@@ -8,10 +8,10 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from conftest import close, dominant, read_rgb, rgb255
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from matplotlib.colors import to_rgba
+from vizhelpers import close, dominant, read_rgb, rgb255
 
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance

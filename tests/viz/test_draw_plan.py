@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from conftest import close, read_rgb, rgb255
+from vizhelpers import close, read_rgb, rgb255
 
 from rearrange.plan import Plan
 from rearrange.viz import draw_plan, object_colors, render_to_file, still_figure

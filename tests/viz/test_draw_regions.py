@@ -7,8 +7,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-from conftest import close, dominant, read_rgb, rgb255
 from shapely.geometry import LineString, Polygon, box
+from vizhelpers import close, dominant, read_rgb, rgb255
 
 from rearrange.instance import Instance
 from rearrange.problem import Problem
