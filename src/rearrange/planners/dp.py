@@ -73,8 +73,9 @@ can never hold them at the same time, so their intervals are disjoint in every p
    certain poses, adds what its move makes certain, and re-runs rule 2 to a fixed point for
    the events whose walks the new poses fall on (:class:`_Propagator`).  Everything derived
    in a state holds in all its descendants, so the propagation is incremental and sound.
-4. *Move order.*  Events whose goal pose lies on few other discs' paths (and whose source lies
-   on many) are tried first.  Order changes only which plan is found first, never whether one
+4. *Move order.*  Events whose goal pose lies on few other discs' walks (and whose source lies
+   on many) are tried first: at the root by the walks of rule 2, in every later state by the
+   walks its propagation last used.  Order changes only which plan is found first, never whether one
    is found.
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
@@ -475,17 +476,44 @@ class MonotoneSearch:
             order = prop.move_order(order, node_data)
 
         # ---- the DFS
+        dynamic_order = prune
         clear = self.clear
         at = deadline.at
         max_nodes = max_nodes if max_nodes is not None else -1
         static_pred = pred
 
         # stack frames: [state, occupied, node data (pruning), candidates, index]
-        def candidates(state: int, pr: list[int]) -> list[int]:
-            return [e for e in order if not (state >> e) & 1 and not pr[e] & ~state]
+        rank = {e: i for i, e in enumerate(order)}
+        own = [0] * n_events  # events of the same object as e
+        for o in range(n):
+            m = 0
+            for x in event_ids[o]:
+                m |= 1 << x
+            for x in event_ids[o]:
+                own[x] = m
+
+        def candidates(state: int, pr: list[int], data: Any = None) -> list[int]:
+            cands = [e for e in order if not (state >> e) & 1 and not pr[e] & ~state]
+            if data is None or len(cands) <= 1 or not dynamic_order:
+                return cands
+            # rule 4 along the search: fewest remaining walks through the destination
+            tm = data[3]
+            rest = [(f, tm[f]) for f in _bits(full & ~state)]
+            key = {}
+            for e in cands:
+                b, a, mine = dst[e], src[e], own[e]
+                score = 0
+                for f, t in rest:
+                    if not (mine >> f) & 1:
+                        score += ((t >> b) & 1) - ((t >> a) & 1)
+                key[e] = (score, rank[e])
+            cands.sort(key=key.__getitem__)
+            return cands
 
         root_pred = node_data[0] if node_data is not None else static_pred
-        stack: list[list[Any]] = [[root, occ0, node_data, candidates(root, root_pred), 0]]
+        stack: list[list[Any]] = [
+            [root, occ0, node_data, candidates(root, root_pred, node_data), 0]
+        ]
         nodes = 1
         while stack:
             if time.perf_counter() >= at:
@@ -525,7 +553,8 @@ class MonotoneSearch:
                 result.nodes = nodes
                 return finish("budget")
             child_pred = child_data[0] if child_data is not None else static_pred
-            stack.append([child, occ_wo | (1 << b), child_data, candidates(child, child_pred), 0])
+            cands = candidates(child, child_pred, child_data)
+            stack.append([child, occ_wo | (1 << b), child_data, cands, 0])
         result.nodes = nodes
         return finish("exhausted", "search space exhausted")
 
