@@ -64,7 +64,7 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
     t_plain: list[float] = []
     t_guided: list[float] = []
     t_none: list[float] = []
-    mismatch = 0
+    graph_only = path_only = 0
     for seed in range(seeds):
         inst = generate_instance(n, density, seed=seed)
         poses = inst.poses()
@@ -82,17 +82,17 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
             t1 = time.perf_counter()
             if not q.ok:
                 t_none.append(t1 - t0)
-                mismatch += path is not None
+                path_only += path is not None
                 continue
             t_plain.append(t1 - t0)
-            mismatch += path is None
+            graph_only += path is None
             t0 = time.perf_counter()
             guide = walk_guide(graph, q.walk, poses)
             find_path(inst, config[i], poses[dst], obs, guide=guide)
             t_guided.append(time.perf_counter() - t0)
     print(
         f"n={n:3d} D={density:.1f} | feasible {_fmt(t_plain)} | guided {_fmt(t_guided)} | "
-        f"infeasible {_fmt(t_none)} | disagree {mismatch}"
+        f"infeasible {_fmt(t_none)} | graph-only {graph_only} path-only {path_only}"
     )
 
 

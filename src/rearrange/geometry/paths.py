@@ -512,6 +512,9 @@ class _Mesh:
             sign[..., None] * np.stack([-ed[..., 1], ed[..., 0]], axis=2) / length[..., None]
         )
         self.offsets = np.einsum("tkj,tkj->tk", self.normals, pts)
+        # a zero-area triangle holds no point: never locate one in it
+        scale = float(np.abs(verts).max(initial=1.0))
+        self.offsets[np.abs(area2) <= 1e-14 * scale * scale] = np.inf
 
     @classmethod
     def build(cls, space: shapely.Geometry) -> _Mesh | None:
