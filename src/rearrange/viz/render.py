@@ -184,7 +184,7 @@ def render_to_file(
             raise RenderError(str(err)) from None
         return out
     fig = still_figure(source, regions=regions, width_px=width_px or 800, dpi=dpi)
-    fig.savefig(out, dpi=dpi, metadata=_metadata(suffix))
+    fig.savefig(out, dpi=dpi, format=suffix[1:], metadata=_metadata(suffix))
     return out
 
 
