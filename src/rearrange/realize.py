@@ -124,7 +124,11 @@ def walk_guide(graph: RegionGraph, walk: Sequence[int], poses: np.ndarray) -> np
         if not label or label == last:
             continue
         last = label
-        idx = [p for p in range(label.bit_length()) if label >> p & 1]
+        idx = []
+        while label:  # the set bits, lowest first
+            low = label & -label
+            idx.append(low.bit_length() - 1)
+            label ^= low
         pts.append(poses[idx].mean(axis=0))
     return np.asarray(pts) if pts else None
 
