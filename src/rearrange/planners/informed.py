@@ -79,12 +79,17 @@ def add_visit(key: RouteKey, obj: int, pose: int) -> RouteKey:
 
 
 def greedy_execution(
-    search: RoutedSearch, root: Arrangement, routes: dict[int, tuple[int, ...]]
-) -> Arrangement:
+    search: RoutedSearch,
+    root: Arrangement,
+    routes: dict[int, tuple[int, ...]],
+    stop_after: tuple[int, int] | None = None,
+) -> tuple[Arrangement, list[Move]]:
     """Move discs to their next route pose (buffer, then goal) while any can go.
 
     A cheap member of the super node: how close it gets to the goal ranks super nodes, and the
-    starts and goals it frees are buffer candidates.  Path queries go through the core's caches.
+    starts and goals it frees are buffer candidates; the dive continues from it.  Returns the
+    arrangement reached and the moves made (with ``stop_after = (o, b)``: up to the move of
+    ``o`` to ``b``).  Path queries go through the core's caches.
     """
     n = search.n
     pos = list(root)
@@ -96,6 +101,7 @@ def greedy_execution(
     for p in pos:
         occ |= 1 << p
     clear = search.core.clear
+    moves: list[Move] = []
     progress = True
     while progress:
         progress = False
@@ -105,12 +111,16 @@ def greedy_execution(
             a, b = pos[o], todo[o][0]
             if (occ >> b) & 1:
                 continue
-            if clear(a, b, occ & ~(1 << a)) is not None:
+            hit = clear(a, b, occ & ~(1 << a))
+            if hit is not None:
                 occ = (occ & ~(1 << a)) | (1 << b)
                 pos[o] = b
                 todo[o].pop(0)
+                moves.append(Move(o, a, b, hit[1]))
+                if stop_after == (o, b):
+                    return tuple(pos), moves
                 progress = True
-    return tuple(pos)
+    return tuple(pos), moves
 
 
 def at_goal(positions: Arrangement, n: int) -> int:
@@ -199,6 +209,7 @@ class InformedOptions:
     optimize: bool = False
     exhaust_level: bool = True
     dive: bool = True
+    dive_after: float = 0.5
     grace: float = 1.0
     max_perturbations: int = 32
     max_super_nodes: int = 200_000
@@ -209,15 +220,19 @@ _CHUNK = 8  # choices tried per turn before the other queue gets its turn
 
 
 class SuperNodeSearch:
-    """The engine of ``informed``: super nodes in priority queues, EDFS_DP to expand them.
+    """The engine of ``informed``: super nodes in a priority queue, EDFS_DP to expand them.
 
-    Two queues share the super nodes.  The *level* queue is the paper's order (fewest
-    perturbations, then most discs at goal) and makes the plans it finds optimal in the search
-    space level by level; the *dive* queue (``dive``) prefers most discs at goal at any level,
-    so instances needing many buffers get a plan early.  They take turns, a few choices each.
-    Once a plan with ``p`` perturbations is known, only super nodes with fewer than ``p - 1``
-    are expanded; the plan is returned as soon as none is left (it is then the fewest this
-    search space allows), or, without ``optimize``, after ``grace`` times the time it took.
+    The *level* queue is the paper's order (fewest perturbations, then fewest dependency
+    cycles and most discs at goal after a greedy execution) over super nodes kept as pending
+    routes from the start: level by level it finds the plan with the fewest buffers this
+    search space allows.  Instances that need many buffers would take it long, so with
+    ``dive`` it shares its time, turn by turn, with an RRT-like tree growth over concrete
+    arrangements (:class:`~rearrange.planners.rrt.TreeGrower` with DFS_DP as local planner)
+    whose perturbations are drawn with a bias towards the best ranked discs and buffers
+    (:func:`ranked_move`), from ``dive_after`` seconds on.  Once a plan with ``p``
+    perturbations is known, the dive stops and only super nodes with fewer than ``p - 1`` are
+    expanded; the plan is returned when none is left (it is then the fewest this search
+    space allows) or, without ``optimize``, after ``grace`` times the time it took to find it.
 
     Parameters
     ----------
@@ -238,14 +253,17 @@ class SuperNodeSearch:
         self.n = search.n
         self.table = search.table
         self.start: Arrangement = search.start
+        # super nodes: root arrangement, pending routes, perturbations so far, parent, moves
+        self.node_root: list[Arrangement] = []
         self.node_routes: list[RouteKey] = []
         self.node_level: list[int] = []
+        self.node_parent: list[int] = []
+        self.node_moves: list[tuple[Move, ...]] = []
         self.level_heap: list[tuple[int, ...]] = []
-        self.dive_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
         self.done: set[tuple[int, int]] = set()
         self.seq = itertools.count()
-        self.seen: set[RouteKey] = set()
+        self.seen: set[tuple[Arrangement, RouteKey]] = set()
         self.best: list[Move] | None = None
         self.improvements: list[dict[str, Any]] = []
         self.expansions = 0
@@ -254,35 +272,51 @@ class SuperNodeSearch:
     def super_nodes(self) -> int:
         return len(self.node_routes)
 
-    # ------------------------------------------------------------------ queueing
-    def queue(self, routes: RouteKey, level: int) -> None:
-        """Create the super node with perturbations ``routes`` and queue its choices."""
-        if len(self.node_routes) >= self.opts.max_super_nodes:
-            return
-        member = greedy_execution(self.search, self.start, route_dict(routes))
-        goals = at_goal(member, self.n)
-        cycles = dependency_cycles(self.table, member)[1]
+    # ------------------------------------------------------------------ nodes
+    def _new(
+        self, root: Arrangement, routes: RouteKey, level: int, parent: int, moves: list[Move]
+    ) -> int:
         nid = len(self.node_routes)
+        self.node_root.append(root)
         self.node_routes.append(routes)
         self.node_level.append(level)
+        self.node_parent.append(parent)
+        self.node_moves.append(tuple(moves))
+        return nid
+
+    def moves_to(self, nid: int) -> list[Move]:
+        """The moves from the start to super node ``nid``'s root."""
+        chunks = []
+        while nid >= 0:
+            chunks.append(self.node_moves[nid])
+            nid = self.node_parent[nid]
+        return [m for chunk in reversed(chunks) for m in chunk]
+
+    def queue_pending(self, routes: RouteKey, level: int) -> None:
+        """A super node of the level queue: the start with pending perturbations ``routes``."""
+        if len(self.node_routes) >= self.opts.max_super_nodes:
+            return
+        member, _ = greedy_execution(self.search, self.start, route_dict(routes))
+        goals = at_goal(member, self.n)
+        cycles = dependency_cycles(self.table, member)[1]
+        nid = self._new(self.start, routes, level, -1, [])
         seq = next(self.seq)
         later = level if self.opts.exhaust_level else level + 1
         heapq.heappush(self.level_heap, (level, 0, cycles, -goals, seq, nid, 0))
         heapq.heappush(self.level_heap, (later, 1, cycles, -goals, seq, nid, 1))
-        if self.opts.dive:
-            heapq.heappush(self.dive_heap, (level + cycles, cycles, -goals, seq, nid, 0))
 
     def choices(self, nid: int, tier: int) -> list[tuple[int, int]]:
         """The perturbations ``(o, b)`` of super node ``nid``'s tier, best first.
 
-        Tier 0: the buffers each disc reaches at the root, by the paper's ranking, then those
-        it reaches in the greedy execution; ordered by object rank + buffer rank.  Tier 1:
-        every other candidate pose of every disc, in a seeded random order.
+        Tier 0 (and 2, a dive node's): the buffers each disc reaches at the root, by the
+        paper's ranking, then those it reaches in the greedy execution; ordered by object rank
+        + buffer rank.  Tier 1: every other candidate pose of every disc, in a seeded random
+        order.
         """
         table = self.table
-        root = self.start
+        root = self.node_root[nid]
         routes = route_dict(self.node_routes[nid])
-        member = greedy_execution(self.search, root, routes)
+        member, _ = greedy_execution(self.search, root, routes)
         objs = ranked_objects(table, root)
         informed: list[tuple[int, int, int, int]] = []
         seen: set[tuple[int, int]] = set()
@@ -299,13 +333,13 @@ class SuperNodeSearch:
                         informed.append((i + j, i, o, b))
                         j += 1
         informed.sort()
-        if tier == 0:
+        if tier != 1:
             return [(o, b) for _, _, o, b in informed]
         rest = [
             (o, b)
             for o in range(self.n)
             for b in table.rank(root, o, reachable_only=False)
-            if (o, b) not in seen
+            if (o, b) not in seen and root[o] != self.n + o
         ]
         order = self.rng.permutation(len(rest))
         return [rest[k] for k in order]
@@ -334,12 +368,12 @@ class SuperNodeSearch:
         level = self.node_level[nid]
         if (nid, tier) in self.done or level >= self.bound():
             return False
+        root, routes0 = self.node_root[nid], self.node_routes[nid]
         cursor = self.cursors.get((nid, tier))
         if cursor is None:
-            cursor = self.cursors[(nid, tier)] = [self.choices(nid, tier), 0]
             self.expansions += 1
+            cursor = self.cursors[(nid, tier)] = [self.choices(nid, tier), 0]
         todo, i = cursor
-        root, routes0 = self.start, self.node_routes[nid]
         found = False
         stop = min(i + _CHUNK, len(todo))
         while i < stop:
@@ -347,17 +381,17 @@ class SuperNodeSearch:
             i += 1
             deadline.check()
             routes = add_visit(routes0, o, b)
-            if routes in self.seen:
+            if (root, routes) in self.seen:
                 continue
-            self.seen.add(routes)
+            self.seen.add((root, routes))
             res = self.search.run(root, route_dict(routes), deadline)
             if res.solved:
-                self.record(list(res.moves or []), deadline.elapsed())
+                self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
                 found = True
                 i = len(todo)  # every other choice here needs as many transfers
                 break
             if level + 1 < self.bound():
-                self.queue(routes, level + 1)
+                self.queue_pending(routes, level + 1)
         cursor[1] = i
         if i >= len(todo):
             self.done.add((nid, tier))
@@ -367,9 +401,17 @@ class SuperNodeSearch:
         return found
 
     def optimal(self) -> bool:
-        """No queued super node can still beat the best plan."""
-        bound = self.bound()
-        return not self.level_heap or self.level_heap[0][0] >= bound
+        """No queued super node of the level queue can still beat the best plan."""
+        return not self.level_heap or self.level_heap[0][0] >= self.bound()
+
+    def dive(self, deadline: Deadline) -> bool:
+        """A few iterations of the informed tree growth; ``True`` when a plan was found."""
+        for _ in range(_CHUNK):
+            moves = self.grower.step(deadline)
+            if moves is not None:
+                self.record(moves, deadline.elapsed())
+                return True
+        return False
 
     def run(self, deadline: Deadline) -> bool:
         """Search until a plan is found and kept (see the class docstring).
@@ -377,29 +419,63 @@ class SuperNodeSearch:
         Returns ``True`` when the search space (up to the bound) was exhausted; raises
         ``DeadlineExceeded`` when time runs out.
         """
+        from rearrange.planners.rrt import TreeGrower, dfs_dp_local
+
         res = self.search.run(self.start, None, deadline)
         if res.solved:
             self.record(list(res.moves or []), deadline.elapsed())
             return True
-        self.seen.add(())
-        self.queue((), 0)
+        self.grower = TreeGrower(self.search, dfs_dp_local(self.search), self.rng, ranked_move)
+        self.grower.started = True  # the start was just searched
+        self.seen.add((self.start, ()))
+        self.queue_pending((), 0)
         turn = 0
         grace_end = math.inf
-        while self.level_heap or (self.best is None and self.dive_heap):
-            use_dive = self.best is None and self.dive_heap and (turn % 2 or not self.level_heap)
+        soft_end = deadline.elapsed() + 0.9 * deadline.remaining()
+        while self.level_heap:
             turn += 1
-            if self.step(self.dive_heap if use_dive else self.level_heap, deadline):
+            diving = self.opts.dive and deadline.elapsed() >= self.opts.dive_after
+            if self.best is None and diving and turn % 2 == 0:
+                found = self.dive(deadline)
+            else:
+                found = self.step(self.level_heap, deadline)
+            if found:
                 if self.optimal():
                     return True
                 if not self.opts.optimize:
-                    spent = deadline.elapsed()
-                    grace_end = min(grace_end, spent * (1.0 + self.opts.grace))
+                    grace = deadline.elapsed() * (1.0 + self.opts.grace)
+                    grace_end = min(grace_end, grace, soft_end)
             if self.best is not None:
                 if self.optimal():
                     return True
                 if deadline.elapsed() >= grace_end:
                     return False
+        while self.best is None and self.opts.dive:  # the level queue is exhausted
+            self.dive(deadline)
         return True
+
+
+def ranked_move(search: RoutedSearch, arr: Arrangement, rng: np.random.Generator) -> Move | None:
+    """A perturbation for the dive: object and buffer drawn with a bias to the best ranked.
+
+    Object ``k`` of the ranking (cycle discs first, then by dependency degree) is drawn with
+    probability proportional to ``2^-k``, likewise its reachable buffers in the paper's order.
+    """
+    table = search.table
+    objs = ranked_objects(table, arr)
+    if not objs:
+        return None
+    for _ in range(4):
+        o = objs[min(int(rng.geometric(0.5)) - 1, len(objs) - 1)]
+        bufs = table.rank(arr, o, reachable_only=True)
+        if not bufs:
+            continue
+        b = bufs[min(int(rng.geometric(0.5)) - 1, len(bufs) - 1)]
+        occ = table.occupied(arr, o)
+        hit = search.core.clear(arr[o], b, occ)
+        if hit is not None:
+            return Move(o, arr[o], b, hit[1])
+    return None
 
 
 @register
@@ -435,6 +511,7 @@ class Informed(Planner):
             "super_nodes": engine.super_nodes,
             "expansions": engine.expansions,
             "improvements": engine.improvements,
+            "dive_tree_nodes": len(engine.grower.tree) if hasattr(engine, "grower") else 0,
             "exhausted": exhausted,
         }
         if engine.best is None:

@@ -225,39 +225,75 @@ def random_perturbation(
     return None
 
 
+Perturb = Callable[[RoutedSearch, Arrangement, np.random.Generator], "Move | None"]
+
+
+class TreeGrower:
+    """The RRT-like loop, one iteration per :meth:`step` (so other searches can interleave).
+
+    ``perturb`` picks the perturbation at a node (default: uniformly random); the informed
+    search plugs in its ranking.
+    """
+
+    def __init__(
+        self,
+        search: RoutedSearch,
+        local: LocalPlanner,
+        rng: np.random.Generator,
+        perturb: Perturb = random_perturbation,
+    ) -> None:
+        self.search = search
+        self.local = local
+        self.rng = rng
+        self.perturb = perturb
+        self.tree = ArrangementTree(search.start)
+        self.iterations = 0
+        self.started = False
+
+    def stats(self) -> dict[str, Any]:
+        return {"tree_nodes": len(self.tree), "iterations": self.iterations}
+
+    def step(self, deadline: Deadline) -> list[Move] | None:
+        """One iteration; the plan from the start when the local planner connects."""
+        tree = self.tree
+        if not self.started:
+            self.started = True
+            start = self.search.start
+            moves, reached = self.local(start, deadline)
+            if moves is not None:
+                return moves
+            for _arr, path in reached:
+                tree.add(start, path)
+            return None
+        deadline.check()
+        self.iterations += 1
+        node = tree.order[int(self.rng.integers(len(tree)))]
+        move = self.perturb(self.search, node, self.rng)
+        if move is None:
+            return None
+        child = tree.add(node, [move])
+        if child is None:
+            return None
+        moves, reached = self.local(child, deadline)
+        if moves is not None:
+            return tree.moves_to(child) + moves
+        for _arr, path in reached:
+            tree.add(child, path)
+        return None
+
+
 def grow_tree(
     search: RoutedSearch, local: LocalPlanner, deadline: Deadline, rng: np.random.Generator
 ) -> tuple[list[Move] | None, dict[str, Any]]:
     """The RRT-like loop; returns the plan (or ``None`` on timeout) and statistics."""
-    start = search.start
-    tree = ArrangementTree(start)
-    iterations = 0
+    grower = TreeGrower(search, local, rng)
     try:
-        moves, reached = local(start, deadline)
-        if moves is not None:
-            return moves, {"tree_nodes": 1, "iterations": 0}
-        for _arr, path in reached:
-            tree.add(start, path)
         while True:
-            deadline.check()
-            iterations += 1
-            node = tree.order[int(rng.integers(len(tree)))]
-            move = random_perturbation(search, node, rng)
-            if move is None:
-                continue
-            child = tree.add(node, [move])
-            if child is None:
-                continue
-            moves, reached = local(child, deadline)
+            moves = grower.step(deadline)
             if moves is not None:
-                return tree.moves_to(child) + moves, {
-                    "tree_nodes": len(tree),
-                    "iterations": iterations,
-                }
-            for _arr, path in reached:
-                tree.add(child, path)
+                return moves, grower.stats()
     except DeadlineExceeded:
-        return None, {"tree_nodes": len(tree), "iterations": iterations}
+        return None, grower.stats()
 
 
 @dataclass
