@@ -13,8 +13,8 @@ median number of states expanded, and the ratios ``median time of the reference 
 time of the planner`` against plain DFS_DP and mRS measured in the same run (> 1: faster).
 
 Run:   ``.venv/bin/python benchmarks/bench_monotone.py`` (the full experiment: hours on 2
-cores, because the baselines time out), ``--quick`` (n = 10, 20, 30, 50, densities 0.1, 0.2,
-3 instances per cell, 5 s: a couple of minutes).  Results go to ``--out`` (JSONL + CSV by the
+cores, because the baselines time out), ``--quick`` (n = 10, 20, 30, densities 0.1, 0.2,
+3 instances per cell, 3 s: a couple of minutes).  Results go to ``--out`` (JSONL + CSV by the
 harness); the table is printed and written as ``summary.md`` there.
 
 Goals (issue 3) for ``dfs_dp``: every cell up to n = 50 decided 100 %, median 10 ms or less
@@ -116,7 +116,7 @@ def summarize(df: pd.DataFrame, limit: float) -> pd.DataFrame:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small cells, 3 instances, 5 s")
+    ap.add_argument("--quick", action="store_true", help="n <= 30, 3 instances per cell, 3 s")
     ap.add_argument("--objects", type=int, nargs="+")
     ap.add_argument("--density", type=float, nargs="+")
     ap.add_argument("--count", type=int)
@@ -131,10 +131,10 @@ def main(argv: list[str] | None = None) -> int:
     from rearrange.bench.store import load_results
 
     quick = args.quick
-    objects = args.objects or ([10, 20, 30, 50] if quick else [10, 20, 30, 50, 100])
+    objects = args.objects or ([10, 20, 30] if quick else [10, 20, 30, 50, 100])
     densities = args.density or ([0.1, 0.2] if quick else [0.1, 0.15, 0.2])
     count = args.count or (3 if quick else 20)
-    limit = args.time_limit or (5.0 if quick else 30.0)
+    limit = args.time_limit or (3.0 if quick else 30.0)
     unknown = set(args.planners) - {p[0] for p in PLANNERS}
     if unknown:
         print(f"unknown planner label(s): {', '.join(sorted(unknown))}", file=sys.stderr)
