@@ -66,3 +66,15 @@ def test_ray_gives_the_same_rows_as_the_local_pool(write_config, tmp_path):
     assert len(on_ray.rows) == 12
     assert comparable(local.rows) == comparable(on_ray.rows)
     assert {r["status"] for r in on_ray.rows} == {"solved", "crashed"}
+
+
+def test_unreachable_ray_cluster_fails_fast():
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(ExecutorError, match=f"cannot reach the Ray cluster at 127.0.0.1:{port}"):
+        make_executor("ray", address=f"127.0.0.1:{port}")
+    with pytest.raises(ExecutorError, match="--address must be HOST:PORT"):
+        make_executor("ray", address="nonsense")

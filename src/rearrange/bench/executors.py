@@ -81,6 +81,8 @@ class RayExecutor:
             raise ExecutorError("--executor ray needs Ray: pip install 'rearrange[ray]'") from None
         self.address = address
         self.jobs = jobs
+        if address:
+            _check_reachable(address)
 
     def map(self, tasks: Sequence[Task], log_dir: str | Path | None = None) -> Iterator[dict]:
         import ray
@@ -123,6 +125,25 @@ class RayExecutor:
                 ray.cancel(ref, force=True)
             if started_here:
                 ray.shutdown()
+
+
+def _check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail fast (Ray itself retries for minutes) when ``host:port`` does not answer."""
+    import socket
+
+    if address == "auto":
+        return
+    hostport = address.split("://", 1)[-1]
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not port.isdigit():
+        raise ExecutorError(f"--address must be HOST:PORT (or ray://HOST:PORT), got {address!r}")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as err:
+        raise ExecutorError(
+            f"cannot reach the Ray cluster at {address}: {err.strerror or err}"
+        ) from None
 
 
 def make_executor(kind: str, jobs: int | None = None, address: str | None = None) -> Any:
