@@ -119,3 +119,16 @@ def test_outcome_row_takes_counts_from_the_checker_and_keeps_extra_stats():
     assert row["status"] == "solved" and row["checked"] is True
     assert row["transfers"] == 5 and row["buffers_used"] == 1 and row["additional_actions"] == 1
     assert '"improvements": 2' in row["stats"]
+
+
+def test_real_pipeline_run_is_checked():
+    """The default solver (region graph, dfs_dp, paths, exact checker) through the harness."""
+    real = {"solver": "rearrange.planners.run:solve", "imports": (), "time_limit": 20, "grace": 5}
+    row = run_isolated(fake_task("dfs_dp", instance={"seed": 1, "id": "s1"}, **real))
+    assert row["status"] == "solved", row.get("message")
+    assert row["checked"] is True and row["transfers"] == 3 and row["buffers_used"] == 0
+    assert row["planner_complete"] is True and row["faces"] > 0
+    assert 0 < row["graph_seconds"] <= row["time"]
+    # seed 0 is not monotone: dfs_dp proves it
+    row = run_isolated(fake_task("dfs_dp", **real))
+    assert row["status"] == "infeasible" and row["checked"] is None
