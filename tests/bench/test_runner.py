@@ -131,4 +131,4 @@ def test_real_pipeline_run_is_checked():
     assert 0 < row["graph_seconds"] <= row["time"]
     # seed 0 is not monotone: dfs_dp proves it
     row = run_isolated(fake_task("dfs_dp", **real))
-    assert row["status"] == "infeasible" and row["checked"] is None
+    assert row["status"] == "infeasible" and row.get("checked") is None
