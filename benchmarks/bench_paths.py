@@ -14,8 +14,9 @@ Run from the repository root::
     .venv/bin/python benchmarks/bench_paths.py --quick    # n = 100, D = 0.3 only
     .venv/bin/python benchmarks/bench_paths.py --plans    # plus realized informed plans
 
-Timings are medians (and means, 90th percentiles) in milliseconds per move; on a shared
-machine compare rows of one run, not runs taken at different times.
+Timings are CPU times of this process (``time.process_time``: on a machine shared with other
+jobs they vary less than wall time), as medians, means and 90th percentiles in milliseconds
+per move.
 """
 
 from __future__ import annotations
@@ -77,19 +78,19 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
                     occupied |= 1 << p
             q = graph.query(src, dst, occupied)
             obs = np.delete(config, i, axis=0)
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             path = find_path(inst, config[i], poses[dst], obs)
-            t1 = time.perf_counter()
+            t1 = time.process_time()
             if not q.ok:
                 t_none.append(t1 - t0)
                 path_only += path is not None
                 continue
             t_plain.append(t1 - t0)
             graph_only += path is None
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             guide = walk_guide(graph, q.walk, poses)
             find_path(inst, config[i], poses[dst], obs, guide=guide)
-            t_guided.append(time.perf_counter() - t0)
+            t_guided.append(time.process_time() - t0)
     print(
         f"n={n:3d} D={density:.1f} | feasible {_fmt(t_plain)} | guided {_fmt(t_guided)} | "
         f"infeasible {_fmt(t_none)} | graph-only {graph_only} path-only {path_only}"
