@@ -25,6 +25,7 @@ class OptionGraph:
 
     ``cover[p]`` is the set of poses whose disc covers pose ``p``'s centre (one face per pose);
     every walk from ``a`` to ``b`` touches ``cover[a] | cover[b]`` plus its own extra poses.
+    Walks are undirected, as in the region graph (the backward search relies on it).
     """
 
     def __init__(self, cover: list[int], options: dict[tuple[int, int], list[int]]) -> None:
@@ -39,7 +40,7 @@ class OptionGraph:
         self.calls += 1
         base = self.labels[a] | self.labels[b]
         union = 0
-        for extra in self.options.get((a, b), []):
+        for extra in self.options.get((min(a, b), max(a, b)), []):  # walks are undirected
             t = base | extra
             union |= t
             if not t & occupied:
@@ -65,8 +66,8 @@ def random_graph(rng: np.random.Generator, n: int, n_buffers: int = 0) -> Option
                 link(b, p)
     options: dict[tuple[int, int], list[int]] = {}
     for a in range(n_poses):
-        for b in range(n_poses):
-            if a == b or rng.random() < 0.05:
+        for b in range(a + 1, n_poses):
+            if rng.random() < 0.05:
                 continue
             opts = []
             for _ in range(int(rng.integers(1, 4))):
@@ -74,7 +75,7 @@ def random_graph(rng: np.random.Generator, n: int, n_buffers: int = 0) -> Option
                 for p in range(n_poses):
                     if rng.random() < 0.12:
                         extra |= 1 << p
-                opts.append(extra & ~(1 << a))
+                opts.append(extra & ~(1 << a) & ~(1 << b))
             options[(a, b)] = opts
     return OptionGraph(cover, options)
 
@@ -145,8 +146,8 @@ def test_pruned_and_plain_match_the_oracle(seed: int) -> None:
     graph = random_graph(rng, n)
     goals = list(range(n, 2 * n))
     truth = oracle(graph, list(range(n)), {}, goals)
-    for pruning in (True, False):
-        res = MonotoneSearch(graph, goals, pruning=pruning).search()
+    for pruning, bidir in ((True, True), (True, False), (False, False), (False, True)):
+        res = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir).search()
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:
             assert replay_ok(graph, list(range(n)), {}, goals, res.moves)
@@ -176,8 +177,9 @@ def test_routes_and_arbitrary_arrangements_match_the_oracle(seed: int) -> None:
     objs = rng.choice(n, size=min(k, n), replace=False)
     routes = {int(o): (int(rng.choice(free)),) for o in objs}
     truth = oracle(graph, cur, routes, goals)
-    for pruning in (True, False):
-        res = MonotoneSearch(graph, goals, pruning=pruning).search(cur, routes)
+    for pruning, bidir in ((True, True), (True, False), (False, False), (False, True)):
+        search = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir)
+        res = search.search(cur, routes)
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:
             assert replay_ok(graph, cur, routes, goals, res.moves)

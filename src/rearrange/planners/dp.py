@@ -270,11 +270,19 @@ class MonotoneSearch:
         (``True``) or run the paper's plain algorithm (``False``).
     """
 
-    def __init__(self, graph: _Graph, goals: Sequence[int], *, pruning: bool = True) -> None:
+    def __init__(
+        self,
+        graph: _Graph,
+        goals: Sequence[int],
+        *,
+        pruning: bool = True,
+        bidirectional: bool | None = None,
+    ) -> None:
         self.graph = graph
         self.goals = tuple(int(g) for g in goals)
         self.n = len(self.goals)
         self.pruning = pruning
+        self.bidirectional = pruning if bidirectional is None else bidirectional
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -369,6 +377,7 @@ class MonotoneSearch:
         deadline: Deadline | None = None,
         max_nodes: int | None = None,
         pruning: bool | None = None,
+        bidirectional: bool | None = None,
     ) -> SearchResult:
         """Search for moves bringing every object from ``current`` along its route to its goal.
 
@@ -386,6 +395,72 @@ class MonotoneSearch:
         for o in routes:
             if not 0 <= o < n:
                 raise ValueError(f"route given for unknown object {o}")
+        bidir = self.bidirectional if bidirectional is None else bidirectional
+        budget = max_nodes if max_nodes is not None else -1
+        fwd = self._directed(cur, self.goals, routes, deadline, prune)
+        try:
+            res, fin = next(fwd)
+        except StopIteration as stop:
+            return stop.value
+        bwd = None
+        b_res = None
+        while True:
+            try:
+                next(fwd)
+            except StopIteration as stop:
+                return stop.value
+            total = res.nodes + (b_res.nodes if b_res is not None else 0)
+            if 0 <= budget <= total:
+                return fin("budget", nodes=total)
+            if bidir and bwd is None and res.nodes >= n:
+                back_routes = {o: tuple(reversed(tuple(v))) for o, v in routes.items()}
+                bwd = self._directed(self.goals, cur, back_routes, deadline, prune)
+                try:
+                    b_res, _ = next(bwd)
+                except StopIteration as stop:
+                    b_res = stop.value
+                    bwd = None
+                    done = self._from_backward(res, fin, b_res)
+                    if done is not None:
+                        return done
+                    bidir = False
+            if bwd is not None:
+                try:
+                    next(bwd)
+                except StopIteration as stop:
+                    bwd = None
+                    done = self._from_backward(res, fin, stop.value)
+                    if done is not None:
+                        return done
+                    bidir = False  # backward timed out: the forward search reports it
+
+    def _from_backward(
+        self, res: SearchResult, fin: Any, back: SearchResult
+    ) -> SearchResult | None:
+        """The forward result decided by a finished backward search (``None``: not decided)."""
+        nodes = res.nodes + back.nodes
+        if back.status == "solved":
+            res.moves = [
+                Move(m.obj, m.dst, m.src, None if m.walk is None else tuple(reversed(m.walk)))
+                for m in reversed(back.moves or [])
+            ]
+            return fin("solved", nodes=nodes, direction="backward")
+        if back.status == "exhausted":
+            reason = f"backward search from the goals: {back.reason}"
+            return fin("exhausted", reason, nodes=nodes, direction="backward")
+        return None
+
+    def _directed(
+        self,
+        cur: tuple[int, ...],
+        targets: Sequence[int],
+        routes: Mapping[int, Sequence[int]],
+        deadline: Deadline,
+        prune: bool,
+    ) -> Iterator[Any]:
+        """The DFS from ``cur`` to ``targets`` as a generator: first yields ``(result, finish)``,
+        then ``None`` after every expansion; returns the final :class:`SearchResult`."""
+        n = self.n
 
         # ---- events: object o's last event is id o, its earlier ones get ids n, n+1, ...
         route_of: list[tuple[int, ...]] = []
@@ -395,7 +470,7 @@ class MonotoneSearch:
         extra = n
         for o in range(n):
             r = [cur[o]]
-            for p in (*routes.get(o, ()), self.goals[o]):
+            for p in (*routes.get(o, ()), targets[o]):
                 if int(p) != r[-1]:
                     r.append(int(p))
             route_of.append(tuple(r))
@@ -441,9 +516,13 @@ class MonotoneSearch:
         parents: dict[int, tuple[int, Move] | None] = {root: None}
         result._parents = parents
 
-        def finish(status: str, reason: str = "") -> SearchResult:
+        def finish(
+            status: str, reason: str = "", nodes: int | None = None, direction: str = "forward"
+        ) -> SearchResult:
             result.status = status
             result.reason = reason
+            if nodes is not None:
+                result.nodes = nodes
             result.stats = {
                 "queries": self.queries - q0,
                 "path_cache_hits": self.path_hits - h0,
@@ -451,6 +530,7 @@ class MonotoneSearch:
                 "reached": len(parents),
                 "events": n_events - root.bit_count(),
                 "seconds": time.perf_counter() - t0,
+                "direction": direction,
             }
             return result
 
@@ -460,6 +540,7 @@ class MonotoneSearch:
         if root == full:
             result.moves = []
             return finish("solved")
+        yield result, finish
 
         # ---- root: precedences (rule 1), then the fixed point of rule 2 (pruning only)
         order = [e for e in range(n_events) if not (root >> e) & 1]
@@ -479,7 +560,6 @@ class MonotoneSearch:
         dynamic_order = prune
         clear = self.clear
         at = deadline.at
-        max_nodes = max_nodes if max_nodes is not None else -1
         static_pred = pred
 
         # stack frames: [state, occupied, node data (pruning), candidates, index]
@@ -515,6 +595,7 @@ class MonotoneSearch:
             [root, occ0, node_data, candidates(root, root_pred, node_data), 0]
         ]
         nodes = 1
+        result.nodes = 1
         while stack:
             if time.perf_counter() >= at:
                 result.nodes = nodes
@@ -549,12 +630,11 @@ class MonotoneSearch:
                     result.nodes = nodes
                     return finish("timeout")
             nodes += 1
-            if nodes == max_nodes:
-                result.nodes = nodes
-                return finish("budget")
+            result.nodes = nodes
             child_pred = child_data[0] if child_data is not None else static_pred
             cands = candidates(child, child_pred, child_data)
             stack.append([child, occ_wo | (1 << b), child_data, cands, 0])
+            yield None
         result.nodes = nodes
         return finish("exhausted", "search space exhausted")
 
