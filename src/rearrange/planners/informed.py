@@ -209,7 +209,7 @@ class InformedOptions:
     optimize: bool = False
     exhaust_level: bool = True
     dive: bool = True
-    dive_after: float = 0.5
+    dive_after: int = 1000
     grace: float = 1.0
     max_perturbations: int = 32
     max_super_nodes: int = 200_000
@@ -229,10 +229,12 @@ class SuperNodeSearch:
     ``dive`` it shares its time, turn by turn, with an RRT-like tree growth over concrete
     arrangements (:class:`~rearrange.planners.rrt.TreeGrower` with DFS_DP as local planner)
     whose perturbations are drawn with a bias towards the best ranked discs and buffers
-    (:func:`ranked_move`), from ``dive_after`` seconds on.  Once a plan with ``p``
+    (:func:`ranked_move`), once ``dive_after`` local searches are done.  Once a plan with ``p``
     perturbations is known, the dive stops and only super nodes with fewer than ``p - 1`` are
     expanded; the plan is returned when none is left (it is then the fewest this search
-    space allows) or, without ``optimize``, after ``grace`` times the time it took to find it.
+    space allows) or, without ``optimize``, after ``grace`` times as many local searches as it
+    took to find it.  Both triggers count work, not seconds, so a seed always gives the same
+    plan (unless the time limit stops the search).
 
     Parameters
     ----------
@@ -430,11 +432,11 @@ class SuperNodeSearch:
         self.seen.add((self.start, ()))
         self.queue_pending((), 0)
         turn = 0
-        grace_end = math.inf
-        soft_end = deadline.elapsed() + 0.9 * deadline.remaining()
+        grace_end = math.inf  # counted in local searches
+        soft_end = deadline.elapsed() + 0.9 * deadline.remaining()  # seconds
         while self.level_heap:
             turn += 1
-            diving = self.opts.dive and deadline.elapsed() >= self.opts.dive_after
+            diving = self.opts.dive and self.search.searches >= self.opts.dive_after
             if self.best is None and diving and turn % 2 == 0:
                 found = self.dive(deadline)
             else:
@@ -443,13 +445,14 @@ class SuperNodeSearch:
                 if self.optimal():
                     return True
                 if not self.opts.optimize:
-                    grace = deadline.elapsed() * (1.0 + self.opts.grace)
-                    grace_end = min(grace_end, grace, soft_end)
+                    grace_end = min(grace_end, self.search.searches * (1.0 + self.opts.grace))
             if self.best is not None:
                 if self.optimal():
                     return True
-                if deadline.elapsed() >= grace_end:
+                if self.search.searches >= grace_end:
                     return False
+                if not self.opts.optimize and deadline.elapsed() >= soft_end:
+                    return False  # keep time for the paths (optimize has its own reserve)
         while self.best is None and self.opts.dive:  # the level queue is exhausted
             self.dive(deadline)
         return True

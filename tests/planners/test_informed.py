@@ -1,0 +1,142 @@
+"""The informed search: optimal on the hand-made cases, checked plans, limits, determinism."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
+
+from rearrange.generation import generate_instance
+from rearrange.planners.edfs_dp import RoutedSearch
+from rearrange.planners.informed import (
+    add_visit,
+    dependency_cycles,
+    greedy_execution,
+    ranked_objects,
+)
+from rearrange.planners.run import solve
+from rearrange.problem import Problem
+
+
+@pytest.mark.parametrize(
+    ("make", "transfers", "buffers"),
+    [(swap, 3, 1), (ring, 7, 1), (two_swaps, 6, 2), (chain, 3, 0), (room_with_post, 3, 1)],
+    ids=["swap", "ring", "two-swaps", "chain", "room-with-post"],
+)
+def test_hand_made_optima_pass_the_checker(make, transfers, buffers):
+    out = solve(make(), planner="informed", time_limit=10, seed=0)
+    assert out.plan.status == "solved"
+    assert out.report is not None and out.report.valid and out.report.solved
+    assert out.report.transfers == transfers
+    assert out.report.buffers_used == buffers
+
+
+def test_corridor_swap_is_never_claimed_solved():
+    t0 = time.perf_counter()
+    out = solve(corridor_swap(), planner="informed", time_limit=0.5, seed=0)
+    assert out.plan.status in ("timeout", "infeasible")
+    assert out.plan.moves == []
+    assert time.perf_counter() - t0 < 0.5 + 0.2
+
+
+def test_monotone_instance_is_solved_by_the_first_dfs_dp_call():
+    inst = generate_instance(12, 0.1, seed=2)
+    mono = solve(inst, planner="dfs_dp", time_limit=10, seed=0)
+    assert mono.plan.status == "solved"
+    out = solve(inst, planner="informed", time_limit=10, seed=0)
+    assert out.plan.status == "solved" and out.report.valid
+    assert out.report.transfers == inst.n and out.report.buffers_used == 0
+    assert out.result.stats["searches"] == 1
+
+
+@pytest.mark.parametrize("density", [0.225, 0.3])
+@pytest.mark.parametrize("n", [5, 8, 10])
+def test_random_instances_give_checked_plans(n, density):
+    solved = 0
+    for seed in range(3):
+        inst = generate_instance(n, density, seed=seed)
+        out = solve(inst, planner="informed", time_limit=1.5, seed=seed)
+        assert out.plan.status in ("solved", "timeout"), out.plan.stats.get("message")
+        if out.plan.status == "solved":
+            solved += 1
+            assert out.report.valid and out.report.solved
+            assert out.report.transfers == inst.n + out.report.buffers_used
+    assert solved >= 1
+
+
+def test_same_seed_same_plan():
+    inst = generate_instance(10, 0.3, seed=5)
+    a = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=5, seed=7)
+    b = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=5, seed=7)
+    assert a.plan.status == "solved"
+    assert a.plan.status == b.plan.status
+    assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
+
+
+def test_optimize_reports_improvements_and_never_worsens():
+    # the dive finds a plan with many buffers at once, the level queue then improves it
+    inst = generate_instance(10, 0.3, seed=5)
+    params = {"optimize": True, "dive_after": 0}
+    opt = solve(inst, planner="informed", params=params, time_limit=5, seed=0)
+    assert opt.plan.status == "solved" and opt.report.valid
+    imps = opt.result.stats["improvements"]
+    assert len(imps) >= 2
+    transfers = [i["transfers"] for i in imps]
+    assert transfers == sorted(transfers, reverse=True) and len(set(transfers)) == len(transfers)
+    assert transfers[-1] == opt.report.transfers
+    plain = solve(inst, planner="informed", time_limit=5, seed=0)
+    assert plain.plan.status == "solved"
+    assert opt.report.transfers <= plain.report.transfers
+
+
+def test_time_limit_holds_on_a_dense_instance():
+    inst = generate_instance(30, 0.35, seed=4)
+    t0 = time.perf_counter()
+    out = solve(inst, planner="informed", time_limit=1.0, seed=0)
+    assert time.perf_counter() - t0 < 1.0 + 0.2
+    assert out.plan.status in ("solved", "timeout")
+    if out.plan.status == "solved":
+        assert out.report.valid
+
+
+def test_timeout_keeps_the_best_plan_when_optimizing():
+    inst = generate_instance(10, 0.3, seed=0)
+    params = {"optimize": True, "dive_after": 0}
+    t0 = time.perf_counter()
+    out = solve(inst, planner="informed", params=params, time_limit=1.5, seed=0)
+    assert time.perf_counter() - t0 < 1.5 + 0.2
+    assert out.plan.status == "timeout"
+    assert out.result.moves  # the best plan so far is attached, realized and checked
+    assert out.plan.moves and out.report is not None and out.report.valid
+
+
+def test_dependency_cycles_find_the_swap_and_the_ring():
+    problem = Problem(ring())
+    search = RoutedSearch(problem, problem.graph())
+    mask, count = dependency_cycles(search.table, search.start)
+    assert mask == (1 << 6) - 1 and count == 1
+    problem = Problem(two_swaps())
+    search = RoutedSearch(problem, problem.graph())
+    mask, count = dependency_cycles(search.table, search.start)
+    assert mask == 0b1111 and count == 2
+    problem = Problem(chain())
+    search = RoutedSearch(problem, problem.graph())
+    assert dependency_cycles(search.table, search.start) == (0, 0)
+    assert ranked_objects(search.table, search.start) == sorted(
+        ranked_objects(search.table, search.start),
+        key=lambda o: ranked_objects(search.table, search.start).index(o),
+    )
+
+
+def test_greedy_execution_follows_routes_and_add_visit_appends():
+    inst = two_swaps()
+    problem = Problem(inst)
+    search = RoutedSearch(problem, problem.graph())
+    routes = add_visit(add_visit((), 0, 8 + 0), 0, 8 + 1)
+    assert routes == ((0, (8, 9)),)
+    # without routes nothing can move (two cycles), with disc 0 parked nothing else needs to
+    arr, moves = greedy_execution(search, search.start, {})
+    assert arr == search.start and moves == []
+    arr, moves = greedy_execution(search, search.start, {0: (5,)})  # disc 0 to disc 1's goal
+    assert moves and moves[0].obj == 0
