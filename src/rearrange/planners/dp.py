@@ -7,20 +7,23 @@ and lets some discs follow a *route* (a sequence of poses visited in order, e.g.
 
 API
 ---
-``MonotoneSearch(graph, goals, *, pruning=True)``
-    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (only ``n_poses``,
-    ``labels``, ``pose_face`` and ``query`` are used); ``goals[o]`` is object ``o``'s goal pose.
+``MonotoneSearch(graph, goals, *, pruning=True, bidirectional=None)``
+    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (``n_poses``,
+    ``labels``, ``pose_face``, and ``neighbors`` for fast bit-set queries, else ``query``);
+    ``goals[o]`` is object ``o``'s goal pose.
     The object keeps caches keyed by ``(src pose, dst pose)`` that stay valid for every later
     search on the same graph, so create it once and call :meth:`MonotoneSearch.search` many
     times (the informed search does).
-``search(current=None, routes=None, *, deadline=None, max_nodes=None, pruning=None)``
+``search(current=None, routes=None, *, deadline=None, max_nodes=None, pruning=None,
+bidirectional=None)``
     ``current[o]``: the pose object ``o`` holds now (default: the starts ``0..n-1``);
     ``routes[o]``: poses ``o`` must visit, in order, after ``current[o]`` and before its goal
     (``{o: (b,)}`` sends ``o`` to buffer ``b`` first).  Returns a :class:`SearchResult`:
     ``status`` is ``"solved"`` (``moves`` bring every object to its goal), ``"exhausted"``
     (no such plan exists over the region graph: a proof, ``reason`` says which rule found it),
     ``"timeout"`` (``deadline`` passed) or ``"budget"`` (``max_nodes`` expansions done).
-    ``nodes`` counts expanded states; ``reached()`` yields every accessible arrangement the
+    ``nodes`` counts expanded states (both directions; ``max_nodes`` bounds their sum);
+    ``reached()`` yields every accessible arrangement the
     search reached, each with the moves that reach it from ``current`` (partial solutions for
     the informed search); ``stats`` holds query and cache counters.
 
@@ -77,6 +80,13 @@ can never hold them at the same time, so their intervals are disjoint in every p
    on many) are tried first: at the root by the walks of rule 2, in every later state by the
    walks its propagation last used.  Order changes only which plan is found first, never whether one
    is found.
+5. *Both directions.*  Walks on the region graph are undirected, so a plan read backwards is a
+   plan of the reversed problem (from the goals to ``current``, routes reversed).  After
+   ``n`` forward expansions a backward search starts and the two take turns; whichever
+   solves first gives the plan (a backward one is reversed), whichever exhausts its space
+   first proves that none exists.  Instances whose forward space is huge often have a tiny
+   backward one, and vice versa.  ``bidirectional=False`` keeps the forward search alone;
+   ``reached()`` always lists forward arrangements only.
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
 dictionary only.  Note that with pruning the reached set omits arrangements that violate a
@@ -268,6 +278,9 @@ class MonotoneSearch:
     pruning
         Default for :meth:`search`: apply the pruning rules and the blocking-set cache
         (``True``) or run the paper's plain algorithm (``False``).
+    bidirectional
+        Default for :meth:`search`: also search backward from the goals (rule 5).  ``None``
+        means: when pruning (the plain algorithm searches forward only).
     """
 
     def __init__(
