@@ -36,7 +36,7 @@ from rearrange.problem import Problem
 __all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve"]
 
 #: The planner ``rearrange solve`` uses when none is named: the strongest one available.
-DEFAULT_PLANNER = "dfs_dp"
+DEFAULT_PLANNER = "informed"
 
 
 @dataclass
