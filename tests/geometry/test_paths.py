@@ -411,3 +411,17 @@ def test_property_small_rooms(seed, k, touching):
         assert_valid_path(inst, path, start, goal, obs)
     elif len(obs) == 0:
         pytest.fail("an empty room must have a path")
+
+
+@pytest.mark.parametrize(
+    "pts",
+    [
+        [(0, 0), (10, 0)],
+        [(0, 0), (10, 0), (0, 0), (0, 10)],  # turns back on itself
+        [(0, 0), (10, 0), (10.5, 0.1), (0, 0.2)],  # a sharp spike
+    ],
+)
+def test_corridor_holds_the_true_buffer(pts):
+    line = np.asarray(pts, dtype=float)
+    exact = shapely.buffer(shapely.LineString(line), 1.0, quad_segs=256)
+    assert exact.difference(paths._corridor(line, 1.0)).area < 1e-12

@@ -158,9 +158,7 @@ class _Context:
         )
         for width, refined in GUIDED if guide is not None else STRAIGHT:
             half = width * self.R
-            corridor = shapely.buffer(
-                shapely.linestrings(line), half, cap_style="square", join_style="mitre"
-            )
+            corridor = _corridor(line, half)
             sel = np.flatnonzero(near_line < half + reach)
             path, closed = self._stage(corridor, sel, refined=refined)
             if path is not None:
@@ -669,10 +667,21 @@ def _point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -
     return np.hypot(points[None, :, 0] - closest[..., 0], points[None, :, 1] - closest[..., 1])
 
 
+def _corridor(line: np.ndarray, half: float) -> shapely.Geometry:
+    """A polygon holding every point within ``half`` of the polyline ``line``.
+
+    GEOS approximates round joins and caps by inscribed chords (two per quarter circle), so
+    the width is enlarged by ``1 / cos(pi / 8)`` to contain the true round buffer.  (Mitre
+    joins would lose the tip of a polyline that turns back on itself.)
+    """
+    return shapely.buffer(shapely.linestrings(line), half / math.cos(math.pi / 8), quad_segs=2)
+
+
 def _guide_line(s: Point, g: Point, guide: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
     """The guide polyline, starting at ``s`` and ending at ``g``."""
-    pts = np.asarray(guide, dtype=float).reshape(-1, 2)
-    return np.vstack([[s], pts, [g]])
+    pts = np.vstack([[s], np.asarray(guide, dtype=float).reshape(-1, 2), [g]])
+    keep = np.r_[True, np.any(pts[1:] != pts[:-1], axis=1)]  # no zero-length segments
+    return pts[keep] if keep.sum() >= 2 else np.array([s, g])
 
 
 def _as_point(p: Sequence[float], name: str) -> Point:
