@@ -24,9 +24,6 @@ if TYPE_CHECKING:
     from rearrange.problem import Problem
 
 
-EMPTY_FACE_POINTS = False
-
-
 class PathNotFound(RuntimeError):
     """A move of a plan has no collision-free path (or does not start where its disc is)."""
 
@@ -124,12 +121,7 @@ def walk_guide(graph: RegionGraph, walk: Sequence[int], poses: np.ndarray) -> np
     last = None
     for f in walk:
         label = graph.labels[f]
-        if not label:
-            if EMPTY_FACE_POINTS:
-                pts.append(np.asarray(graph.face_point(f)))
-                last = None
-            continue
-        if label == last:
+        if not label or label == last:
             continue
         last = label
         idx = []
