@@ -307,3 +307,21 @@ def test_bit_query_agrees_with_the_region_graph() -> None:
         else:
             assert blockers & ~occ == 0
             assert not graph.query(a, b, blockers).ok
+
+
+def test_backward_search_and_meeting_in_the_middle_are_sound() -> None:
+    directions = set()
+    for seed in range(150):
+        rng = np.random.default_rng(7000 + seed)
+        n = int(rng.integers(3, 9))
+        graph = random_graph(rng, n)
+        goals = list(range(n, 2 * n))
+        truth = oracle(graph, list(range(n)), {}, goals)
+        search = MonotoneSearch(graph, goals)
+        search.backward_after = int(rng.integers(0, 3))  # start the backward side early
+        res = search.search()
+        assert res.status == ("solved" if truth else "exhausted")
+        directions.add((res.status, res.stats["direction"]))
+        if truth:
+            assert replay_ok(graph, list(range(n)), {}, goals, res.moves)
+    assert {("solved", "both"), ("exhausted", "backward")} <= directions

@@ -296,6 +296,8 @@ class MonotoneSearch:
         self.n = len(self.goals)
         self.pruning = pruning
         self.bidirectional = pruning if bidirectional is None else bidirectional
+        #: forward expansions before the backward search starts (``None``: ``n``)
+        self.backward_after: int | None = None
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -416,16 +418,30 @@ class MonotoneSearch:
         except StopIteration as stop:
             return stop.value
         bwd = None
-        b_res = None
+        b_res: SearchResult | None = None
+        # meeting in the middle (unrouted problems: both directions encode states alike)
+        meet = not any(routes.values())
+        movers = 0
+        for o in range(n):
+            if cur[o] != self.goals[o]:
+                movers |= 1 << o
         while True:
             try:
-                next(fwd)
+                state = next(fwd)
             except StopIteration as stop:
                 return stop.value
+            if (
+                b_res is not None
+                and meet
+                and state is not None
+                and state ^ movers in b_res._parents
+            ):
+                return self._meet(res, fin, b_res, state, state ^ movers)
             total = res.nodes + (b_res.nodes if b_res is not None else 0)
             if 0 <= budget <= total:
                 return fin("budget", nodes=total)
-            if bidir and bwd is None and res.nodes >= n:
+            warmup = n if self.backward_after is None else self.backward_after
+            if bidir and bwd is None and res.nodes >= warmup:
                 back_routes = {o: tuple(reversed(tuple(v))) for o, v in routes.items()}
                 bwd = self._directed(self.goals, cur, back_routes, deadline, prune)
                 try:
@@ -439,13 +455,28 @@ class MonotoneSearch:
                     bidir = False
             if bwd is not None:
                 try:
-                    next(bwd)
+                    state = next(bwd)
                 except StopIteration as stop:
                     bwd = None
                     done = self._from_backward(res, fin, stop.value)
                     if done is not None:
                         return done
                     bidir = False  # backward timed out: the forward search reports it
+                else:
+                    if meet and state is not None and state ^ movers in res._parents:
+                        return self._meet(res, fin, b_res, state ^ movers, state)  # type: ignore[arg-type]
+
+    @staticmethod
+    def _meet(
+        res: SearchResult, fin: Any, back: SearchResult, f_state: int, b_state: int
+    ) -> SearchResult:
+        """A plan through an arrangement both searches reached."""
+        tail = [
+            Move(m.obj, m.dst, m.src, None if m.walk is None else tuple(reversed(m.walk)))
+            for m in reversed(back.moves_to(b_state))
+        ]
+        res.moves = res.moves_to(f_state) + tail
+        return fin("solved", nodes=res.nodes + back.nodes, direction="both")
 
     def _from_backward(
         self, res: SearchResult, fin: Any, back: SearchResult
@@ -633,6 +664,7 @@ class MonotoneSearch:
                 result.moves = result.moves_to(full)
                 result.nodes = nodes
                 return finish("solved")
+            yield child
             child_data = None
             if prop is not None:
                 try:
@@ -647,7 +679,6 @@ class MonotoneSearch:
             child_pred = child_data[0] if child_data is not None else static_pred
             cands = candidates(child, child_pred, child_data)
             stack.append([child, occ_wo | (1 << b), child_data, cands, 0])
-            yield None
         result.nodes = nodes
         return finish("exhausted", "search space exhausted")
 
