@@ -84,9 +84,10 @@ can never hold them at the same time, so their intervals are disjoint in every p
    plan of the reversed problem (from the goals to ``current``, routes reversed).  After
    ``n`` forward expansions a backward search starts and the two take turns; whichever
    solves first gives the plan (a backward one is reversed), whichever exhausts its space
-   first proves that none exists.  Instances whose forward space is huge often have a tiny
-   backward one, and vice versa.  ``bidirectional=False`` keeps the forward search alone;
-   ``reached()`` always lists forward arrangements only.
+   first proves that none exists, and (without routes, where both encode states alike) an
+   arrangement reached by both joins their halves into a plan.  Instances whose forward
+   space is huge often have a tiny backward one, and vice versa.  ``bidirectional=False``
+   keeps the forward search alone; ``reached()`` always lists forward arrangements only.
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
 dictionary only.  Note that with pruning the reached set omits arrangements that violate a
