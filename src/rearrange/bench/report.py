@@ -199,14 +199,19 @@ def _density_figure(df: pd.DataFrame, name: str, out: Path) -> list[Path]:
         "generation failed": "#4682b4",
         "undecided": "#b0b0b0",
     }
-    fig, ax = plt.subplots(figsize=(7.5, 3.8))
+    fig, ax = plt.subplots(figsize=(max(7.5, 2.5 + 0.42 * len(share)), 3.8))
     xs = np.arange(len(share))
     bottom = np.zeros(len(share))
     for col in share.columns:
         ax.bar(xs, share[col].to_numpy(), bottom=bottom, color=colours[col], label=col, width=0.8)
         bottom += share[col].to_numpy()
     ax.set_xticks(xs)
-    ax.set_xticklabels([f"{v:g}" for v in share.index], rotation=45 if len(xs) > 10 else 0)
+    many = len(xs) > 10
+    ax.set_xticklabels(
+        [f"{v:g}" for v in share.index],
+        rotation=45 if many else 0,
+        ha="right" if many else "center",
+    )
     ax.set_xlabel("density")
     ax.set_ylabel("share of instances (%)")
     per = int(table.sum(axis=1).max())
