@@ -55,9 +55,9 @@ COARSE_STEP = 16
 NEAR = 0.08
 #: Corridors tried before the whole free space round a guide polyline: (half-width in units
 #: of ``2r``, refined polygons?).  A guide from the region graph's walk has the walk's covered
-#: faces within ``2r`` of it, so refined polygons in the first corridor leave a path there;
-#: coarse ones usually do too, and cost less.
-GUIDED = ((1.1, False), (1.1, True), (3.0, False))
+#: faces within ``2r * (1 + 1.5e-4)`` of it, so refined polygons in the first corridor leave
+#: a path there; coarse ones usually do too, and cost less.
+GUIDED = ((1.01, False), (1.01, True), (3.0, False))
 #: The same round the straight segment from start to goal, without a guide.
 STRAIGHT = ((1.1, False), (3.0, False))
 #: Then the whole free space: coarse polygons (often enough), then refined (the last word).
