@@ -425,3 +425,17 @@ def test_corridor_holds_the_true_buffer(pts):
     line = np.asarray(pts, dtype=float)
     exact = shapely.buffer(shapely.LineString(line), 1.0, quad_segs=256)
     assert exact.difference(paths._corridor(line, 1.0)).area < 1e-12
+
+
+def test_guide_is_only_a_hint():
+    r = 1.0
+    inst = rect(20, 12, r)
+    obs = blocked_line(10.0, 12.0, r, 6.3, 4 * r * (1 + 1e-2))
+    good = [(10.0, 6.3)]  # through the gap
+    bad = [(10.0, 11.0), (15.0, 1.0)]  # over a wall of discs and through a corner
+    for guide in (good, bad, np.empty((0, 2))):
+        path = find_path(inst, (3, 6), (17, 6), obs, guide=guide)
+        assert path is not None
+        assert_valid_path(inst, path, (3, 6), (17, 6), obs)
+    blocked = blocked_line(10.0, 12.0, r, 6.3, 4 * r * (1 - 1e-3))
+    assert find_path(inst, (3, 6), (17, 6), blocked, guide=good) is None
