@@ -25,7 +25,7 @@ from rearrange.bench.store import ResultStore, StoreError, load_results
 
 METRICS = {
     "success_rate": ("success rate (%)", False),
-    "time": ("time (s), unfinished runs at the limit", True),
+    "time": ("time (s), failed runs at the limit", True),
     "additional_actions": ("additional actions (transfers - n), solved runs", False),
     "buffers_used": ("buffers used, solved runs", False),
 }
@@ -48,7 +48,7 @@ def prepare(df: pd.DataFrame, report: dict[str, Any]) -> pd.DataFrame:
         df[col] = pd.to_numeric(df[col], errors="coerce")
     df["n_objects"] = pd.to_numeric(df["n_objects"], errors="coerce")
     df["density"] = pd.to_numeric(df["density"], errors="coerce")
-    # time for the time figure: what a run cost, unfinished runs counted at the limit
+    # the time figure counts runs that failed at the limit, as the paper does
     df["time_at_limit"] = np.where(df["ok"], df["time"], df["time_limit"])
     df["time_at_limit"] = df["time_at_limit"].fillna(df["time"])
     split = report.get("split_by")
@@ -240,7 +240,7 @@ def markdown_summary(
 ) -> str:
     """Markdown: status counts per planner, then one line per planner and cell.
 
-    Per cell: runs, success share, median and maximum time (unfinished runs at the limit),
+    Per cell: runs, success share, median and maximum time (failed runs at the limit),
     median region-graph build time, median nodes expanded, mean additional actions and
     buffers over solved runs, and the ratio of the median time to each ``report.reference``
     planner's median time in the same cell (same instances, same run).
