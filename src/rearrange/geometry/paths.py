@@ -269,24 +269,31 @@ class _Context:
                 if shapely.contains_xy(window, *p) and not np.any(shapely.intersects(mine, edge)):
                     closed = True
             return None, closed
-        k = common[0]
-        part = parts[k]
+        for k in common:  # usually one piece; more only when an endpoint touches several
+            path = self._route_in(parts[k], entry_s[k], entry_g[k])
+            if path is not None:
+                return path, False
+        return None, False
+
+    def _route_in(
+        self, part: shapely.Geometry, via_s: Point | None, via_g: Point | None
+    ) -> list[Point] | None:
+        """The path through one piece, entering and leaving by the given escape points."""
         mesh = _Mesh.build(part)
         if mesh is None:
-            return None, False
-        via_s, via_g = entry_s[k], entry_g[k]
+            return None
         a = self.s if via_s is None else via_s
         b = self.g if via_g is None else via_g
         core = mesh.route(a, b, self.eps * 10, part)
         if core is None:
-            return None, False
+            return None
         path = (
             ([self.s] if via_s is not None else []) + core + ([self.g] if via_g is not None else [])
         )
         if not self._segments_clear(np.asarray(path)):  # numerical safety net
-            return None, False
+            return None
         path[0], path[-1] = self.s, self.g
-        return path, False
+        return path
 
     def _entries(self, parts: np.ndarray, p: Point) -> dict[int, Point | None]:
         """The pieces an endpoint can enter: directly (``None``) or via an escape point.
