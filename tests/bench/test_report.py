@@ -110,3 +110,18 @@ def test_empty_results(tmp_path):
     with pytest.raises(StoreError, match="holds no runs"):
         write_report(tmp_path / "res", tmp_path / "fig")
     assert json.loads((tmp_path / "res" / "config.json").read_text())["name"] == "demo"
+
+
+def test_drawing_leaves_the_users_matplotlib_backend_alone(tmp_path):
+    import subprocess
+    import sys
+
+    fill(tmp_path / "res", runs())
+    code = (
+        "import matplotlib; matplotlib.use('svg'); "
+        "from rearrange.bench.report import write_report; "
+        f"write_report({str(tmp_path / 'res')!r}, {str(tmp_path / 'fig')!r}); "
+        "print(matplotlib.get_backend())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "svg"

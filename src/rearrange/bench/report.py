@@ -14,11 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from rearrange.bench.progress import success_mask
 from rearrange.bench.store import ResultStore, StoreError, load_results
@@ -114,7 +112,7 @@ def write_report(results: str | Path, out_dir: str | Path) -> list[Path]:
     summary = cell_summary(prepared, order)
     if not summary.empty:
         planners = list(dict.fromkeys([*order, *df["planner"]]))
-        colours = {p: plt.get_cmap("tab10")(i % 10) for i, p in enumerate(planners)}
+        colours = {p: matplotlib.colormaps["tab10"](i % 10) for i, p in enumerate(planners)}
         for metric, (label, log) in METRICS.items():
             if summary[metric].notna().any():
                 files += _line_figure(summary, metric, label, log, colours, name, out)
@@ -136,9 +134,8 @@ def _line_figure(
     out: Path,
 ) -> list[Path]:
     panels = list(dict.fromkeys(summary.sort_values("panel_key")["panel"]))
-    fig, axes = plt.subplots(
-        1, len(panels), figsize=(4.2 * len(panels) + 1.8, 3.6), squeeze=False, sharey=True
-    )
+    fig = Figure(figsize=(4.2 * len(panels) + 1.8, 3.6))  # no pyplot: the backend stays
+    axes = fig.subplots(1, len(panels), squeeze=False, sharey=True)
     markers = "osD^vP*Xh<>"
     for ax, panel in zip(axes[0], panels, strict=True):
         sub = summary[summary["panel"] == panel]
@@ -151,8 +148,10 @@ def _line_figure(
                     marker=markers[i % len(markers)],
                     color=colours.get(planner),
                     label=planner,
-                    linewidth=1.6,
-                    markersize=5,
+                    linewidth=2.2 - 0.2 * (i % 5),  # lines on top of each other stay visible
+                    markersize=7 - (i % 3),
+                    markerfacecolor="none" if i % 2 else colours.get(planner),
+                    zorder=3 + len(colours) - i,
                 )
         ax.set_title(panel)
         ax.set_xlabel("number of objects n")
@@ -199,7 +198,8 @@ def _density_figure(df: pd.DataFrame, name: str, out: Path) -> list[Path]:
         "generation failed": "#4682b4",
         "undecided": "#b0b0b0",
     }
-    fig, ax = plt.subplots(figsize=(max(7.5, 2.5 + 0.42 * len(share)), 3.8))
+    fig = Figure(figsize=(max(7.5, 2.5 + 0.42 * len(share)), 3.8))
+    ax = fig.subplots()
     xs = np.arange(len(share))
     bottom = np.zeros(len(share))
     for col in share.columns:
@@ -227,7 +227,6 @@ def _save(fig: Any, stem: Path) -> list[Path]:
     paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     fig.savefig(paths[0], dpi=150, bbox_inches="tight")
     fig.savefig(paths[1], bbox_inches="tight")
-    plt.close(fig)
     return paths
 
 
