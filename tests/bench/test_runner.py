@@ -132,3 +132,22 @@ def test_real_pipeline_run_is_checked():
     # seed 0 is not monotone: dfs_dp proves it
     row = run_isolated(fake_task("dfs_dp", **real))
     assert row["status"] == "infeasible" and row.get("checked") is None
+
+
+def test_instance_file_text_travels_with_the_task(tmp_path):
+    """Files are read where the sweep starts: a run on another node needs no shared disk."""
+    from rearrange.bench.config import parse_config
+    from rearrange.generation import generate_instance
+
+    generate_instance(3, 0.1, seed=2).save(tmp_path / "i.json")
+    cfg = parse_config(
+        'name = "t"\ntime_limit = 1\nsolver = "rearrange.bench.fakes:solve"\n'
+        'imports = ["rearrange.bench.fakes"]\n[[planners]]\nname = "bench_echo"\n'
+        '[[instances]]\nfiles = ["*.json"]\n',
+        base_dir=tmp_path,
+        check_planners=False,
+    )
+    (task,) = cfg.tasks()
+    (tmp_path / "i.json").unlink()
+    row = run_isolated(task)
+    assert row["status"] == "solved" and row["instance_id"] == "i.json"

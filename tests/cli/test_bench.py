@@ -159,3 +159,10 @@ def test_ctrl_c_stops_runs_in_flight_and_says_resume(tmp_path):
     time.sleep(0.5)
     alive = [k for k in kids if k.is_running() and k.status() != psutil.STATUS_ZOMBIE]
     assert alive == []
+
+
+def test_dry_run_counts_the_runs(capsys, sweep, tmp_path):
+    code, out, _ = run(capsys, "bench", str(sweep), "--dry-run", "--jobs", "2")
+    assert code == 0
+    assert out.startswith("cli: 8 runs (4 instances x 2 planners x 1 seeds); at most 0.0 min")
+    assert not (tmp_path / "results").exists()

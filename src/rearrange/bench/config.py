@@ -249,6 +249,8 @@ class BenchConfig(_Strict):
             else:
                 for path in _expand_files(block.files, base):
                     spec = {"kind": "file", "path": str(path), "id": _file_id(path, base)}
+                    # the text travels with the run: cluster nodes need no shared file system
+                    spec["text"] = path.read_text(encoding="utf-8")
                     if spec["id"] not in seen:
                         seen.add(spec["id"])
                         specs.append(spec)

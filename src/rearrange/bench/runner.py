@@ -379,9 +379,14 @@ def _watchdog(seconds: float) -> None:
 
 def _build_instance(spec: dict[str, Any]) -> Any:
     if spec["kind"] == "file":
-        from rearrange.instance import load_instance
+        from rearrange.instance import InstanceError, decode_json, load_instance, parse_instance
 
-        return load_instance(spec["path"])
+        if "text" not in spec:
+            return load_instance(spec["path"])
+        try:
+            return parse_instance(decode_json(spec["text"], spec["path"]))
+        except InstanceError as err:
+            raise InstanceError(f"{spec['path']}: {err}") from None
     from rearrange.generation import generate_instance
 
     return generate_instance(

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from rearrange.cli.app import app, fail
+
+if TYPE_CHECKING:
+    from rearrange.bench.config import BenchConfig
 
 
 class ExecutorKind(StrEnum):
@@ -48,6 +51,9 @@ def bench(
     progress: Annotated[
         bool, typer.Option("--progress/--no-progress", help="Show the progress bar and summary.")
     ] = True,
+    dry_run: Annotated[
+        bool, typer.Option("--dry-run", help="Say how many runs the sweep has, and stop.")
+    ] = False,
     show_config: Annotated[
         bool, typer.Option("--show-config", help="Print the configuration's TOML and stop.")
     ] = False,
@@ -70,6 +76,9 @@ def bench(
             print(text, end="")
             return
         cfg = load_preset(preset, quick) if preset else load_config(config)  # type: ignore[arg-type]
+        if dry_run:
+            print(describe(cfg, jobs))
+            return
         result = run_sweep(
             cfg,
             output,
@@ -86,6 +95,20 @@ def bench(
     except KeyboardInterrupt:
         fail(f"interrupted; the finished runs are in {output}: re-run with --resume", 130)
     print(f"{len(result.rows)} runs done ({result.skipped} skipped as already done) -> {output}")
+
+
+def describe(cfg: BenchConfig, jobs: int | None) -> str:
+    """One line: runs, the cross product behind them, and the worst-case duration."""
+    from rearrange.bench.executors import default_jobs
+
+    n_inst, n_plan, n_seed = len(cfg.instance_specs()), len(cfg.planners), len(cfg.run_seeds)
+    runs = n_inst * n_plan * n_seed
+    j = jobs or default_jobs()
+    worst = runs * cfg.time_limit / j
+    return (
+        f"{cfg.name}: {runs} runs ({n_inst} instances x {n_plan} planners x {n_seed} seeds); "
+        f"at most {worst / 60:.1f} min on {j} jobs if every run took its {cfg.time_limit:g} s limit"
+    )
 
 
 @app.command()
