@@ -282,33 +282,6 @@ def test_every_order_agrees_on_a_tiny_exhaustive_family() -> None:
             assert res.solved == truth
 
 
-def test_bit_query_agrees_with_the_region_graph() -> None:
-    from rearrange.generation import generate_instance
-    from rearrange.planners.dp import _BitQuery
-    from rearrange.problem import Problem
-
-    inst = generate_instance(15, 0.25, seed=4)
-    graph = Problem(inst).graph()
-    fast = _BitQuery(graph)
-    rng = np.random.default_rng(0)
-    n_poses = graph.n_poses
-    for _ in range(300):
-        a, b = (int(x) for x in rng.choice(n_poses, size=2, replace=False))
-        occ = 0
-        for p in rng.choice(n_poses, size=int(rng.integers(0, 12)), replace=False):
-            if p != a:
-                occ |= 1 << int(p)
-        ok, walk, touched, blockers = fast(a, b, occ)
-        assert ok == graph.query(a, b, occ).ok
-        if ok:
-            assert walk[0] == graph.pose_face[a] and walk[-1] == graph.pose_face[b]
-            assert all(g in graph.neighbors[f] for f, g in itertools.pairwise(walk))
-            assert not touched & occ
-        else:
-            assert blockers & ~occ == 0
-            assert not graph.query(a, b, blockers).ok
-
-
 def test_backward_search_and_meeting_in_the_middle_are_sound() -> None:
     directions = set()
     for seed in range(150):

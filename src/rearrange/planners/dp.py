@@ -8,9 +8,8 @@ and lets some discs follow a *route* (a sequence of poses visited in order, e.g.
 API
 ---
 ``MonotoneSearch(graph, goals, *, pruning=True, bidirectional=None)``
-    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (``n_poses``,
-    ``labels``, ``pose_face``, and ``neighbors`` for fast bit-set queries, else ``query``);
-    ``goals[o]`` is object ``o``'s goal pose.
+    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (only ``n_poses``,
+    ``labels``, ``pose_face`` and ``query`` are used); ``goals[o]`` is object ``o``'s goal pose.
     The object keeps caches keyed by ``(src pose, dst pose)`` that stay valid for every later
     search on the same graph, so create it once and call :meth:`MonotoneSearch.search` many
     times (the informed search does).
@@ -195,78 +194,6 @@ class SearchResult:
             yield self.arrangement(state), self.moves_to(state)
 
 
-class _BitQuery:
-    """The region graph's query, answered with face bit sets (same answers, fewer steps).
-
-    Faces blocked by ``occupied`` are the OR of each occupied pose's face set; the search then
-    grows the reached set layer by layer with precomputed neighbour masks.  ``touched`` is the
-    OR of the labels along one shortest walk; on failure ``blockers`` is the part of
-    ``occupied`` covering the blocked faces around the reached region (they alone seal it).
-    """
-
-    def __init__(self, graph: Any) -> None:
-        labels = [int(x) for x in graph.labels]
-        self.labels = labels
-        self.pose_face = [int(f) for f in graph.pose_face]
-        self.neigh = [sum(1 << g for g in nb) for nb in graph.neighbors]
-        cover = [0] * int(graph.n_poses)
-        for f, lab in enumerate(labels):
-            for p in _bits(lab):
-                cover[p] |= 1 << f
-        self.cover = cover
-
-    def __call__(
-        self, a: int, b: int, occupied: int
-    ) -> tuple[bool, tuple[int, ...] | None, int, int]:
-        fs, fd = self.pose_face[a], self.pose_face[b]
-        if fs < 0 or fd < 0:
-            return False, None, 0, 0
-        labels = self.labels
-        hit = (labels[fs] | labels[fd]) & occupied
-        if hit:
-            return False, None, 0, hit
-        if fs == fd:
-            return True, (fs,), labels[fs], 0
-        cover, neigh = self.cover, self.neigh
-        blocked = 0
-        m = occupied
-        while m:
-            low = m & -m
-            blocked |= cover[low.bit_length() - 1]
-            m ^= low
-        target = 1 << fd
-        reach = frontier = 1 << fs
-        layers = [frontier]
-        seen_nb = 0
-        while frontier:
-            nb = 0
-            m = frontier
-            while m:
-                low = m & -m
-                nb |= neigh[low.bit_length() - 1]
-                m ^= low
-            seen_nb |= nb
-            new = nb & ~reach & ~blocked
-            if new & target:
-                walk = [fd]
-                touched = labels[fd]
-                cur = fd
-                for layer in reversed(layers):
-                    cand = neigh[cur] & layer
-                    cur = (cand & -cand).bit_length() - 1
-                    walk.append(cur)
-                    touched |= labels[cur]
-                walk.reverse()
-                return True, tuple(walk), touched, 0
-            reach |= new
-            frontier = new
-            layers.append(new)
-        blockers = 0
-        for f in _bits(seen_nb & blocked):
-            blockers |= labels[f]
-        return False, None, 0, blockers & occupied
-
-
 class MonotoneSearch:
     """DFS_DP over arrangements with routed discs; see the module docstring for the rules.
 
@@ -317,8 +244,7 @@ class MonotoneSearch:
         self.path_hits = 0
         self.block_hits = 0
         self.query_seconds = 0.0
-        # the real region graph has neighbours: answer its queries with bit sets
-        self._query = _BitQuery(graph) if hasattr(graph, "neighbors") else self._graph_query
+        self._query = self._graph_query
 
     def _graph_query(
         self, a: int, b: int, occupied: int
@@ -917,11 +843,23 @@ class _Propagator:
         self.tmask = [0] * n_events
         self.queue, self.inq = [], 0
         self._overlaps()
+        route_of, obj_mask, n_ev, ev_obj = self.route_of, self.obj_mask, self.n_ev, self.ev_obj
         for e in range(n_events):
             if (state >> e) & 1:
                 continue
-            for j in range(len(self.route_of)):
-                self._update_cert(e, j)
+            pe, se, o = self.pred[e], self.succ[e], ev_obj[e]
+            mask = 0
+            for j, r in enumerate(route_of):
+                if j == o:
+                    continue
+                m = obj_mask[j]
+                lo = max((state & m).bit_count(), (pe & m).bit_count())
+                hi = n_ev[j] - (se & m).bit_count()
+                if lo > hi:
+                    raise _Dead(f"object {j} has no interval left for move {e}")
+                if lo == hi:
+                    mask |= 1 << r[lo]
+            self.cert[e] = mask
         remaining = [e for e in range(n_events) if not (state >> e) & 1]
         self.queue = list(reversed(remaining))
         self.inq = sum(1 << e for e in remaining)
@@ -962,15 +900,19 @@ class _Propagator:
     ) -> list[int]:
         """Rule 4: fewest other paths blocked by the destination, most freed by the source."""
         touched = self.root_touched
+        # count[p]: walks through pose p, per object (a disc's own walks do not count)
+        count: dict[int, int] = {}
+        own: list[dict[int, int]] = [{} for _ in self.route_of]
+        for f in events:
+            mine = own[self.ev_obj[f]]
+            for p in _bits(touched[f]):
+                count[p] = count.get(p, 0) + 1
+                mine[p] = mine.get(p, 0) + 1
         score = {}
         for e in events:
             a, b = self.src[e], self.dst[e]
-            blocks = frees = 0
-            for f in events:
-                if self.ev_obj[f] == self.ev_obj[e]:
-                    continue
-                t = touched[f]
-                blocks += (t >> b) & 1
-                frees += (t >> a) & 1
+            mine = own[self.ev_obj[e]]
+            blocks = count.get(b, 0) - mine.get(b, 0)
+            frees = count.get(a, 0) - mine.get(a, 0)
             score[e] = (blocks - frees, data[0][e].bit_count(), e)
         return sorted(events, key=score.__getitem__)
