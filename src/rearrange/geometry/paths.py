@@ -27,7 +27,12 @@ cannot close a passage) and use 64 segments per quarter circle elsewhere (vertex
 Start and goal may touch obstacles (discs exactly ``2r`` apart) or walls: every polygon that
 could contain the start or goal gets a tangent edge exactly in their direction, so the point
 lies outside it (or on its edge), and points are located in the triangulation with a small
-tolerance.
+tolerance.  An endpoint in a cusp (a disc touching another disc that touches a wall, say),
+which every containing polygon shuts, leaves it by a short segment checked exactly.  Every
+returned polyline is checked exactly once more before it is returned.
+
+Passages of zero width (a disc squeezing through the single point where two discs exactly
+4r apart leave room) count as closed, as in the region graph.
 """
 
 from __future__ import annotations
