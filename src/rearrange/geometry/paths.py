@@ -31,8 +31,9 @@ tolerance.  An endpoint in a cusp (a disc touching another disc that touches a w
 which every containing polygon shuts, leaves it by a short segment checked exactly.  Every
 returned polyline is checked exactly once more before it is returned.
 
-Passages of zero width (a disc squeezing through the single point where two discs exactly
-4r apart leave room) count as closed, as in the region graph.
+Passages of zero width (the single point two discs exactly ``4r`` apart leave, a chain of
+touching discs) are usually lost, as in the region graph, which counts them as closed; where
+rounding leaves one open, the path through it is exactly valid (it touches).
 """
 
 from __future__ import annotations
