@@ -75,6 +75,9 @@ can never hold them at the same time, so their intervals are disjoint in every p
    certain poses, adds what its move makes certain, and re-runs rule 2 to a fixed point for
    the events whose walks the new poses fall on (:class:`_Propagator`).  Everything derived
    in a state holds in all its descendants, so the propagation is incremental and sound.
+   3b. The very last move of a plan brings some disc to its final pose with every other disc
+   on its own: the discs whose last move fails that way can never be last, and a state in
+   which every disc left is such a disc is dead.
 4. *Move order.*  Events whose goal pose lies on few other discs' walks (and whose source lies
    on many) are tried first: at the root by the walks of rule 2, in every later state by the
    walks its propagation last used.  Order changes only which plan is found first, never whether one
@@ -666,6 +669,7 @@ class _Propagator:
         for p in self.holders:
             self.held_mask |= 1 << p
         self.root_touched: list[int] = [0] * self.n_events
+        self.last_ok = 0  # final events that can be the very last move (rule 3b)
         # working references of the node being processed
         self.state = 0
         self.pred: list[int] = []
@@ -864,6 +868,22 @@ class _Propagator:
         self.queue = list(reversed(remaining))
         self.inq = sum(1 << e for e in remaining)
         self._run_queue()
+        # rule 3b: the last move of all happens with every other disc on its final pose
+        finals = 0
+        for r in route_of:
+            finals |= 1 << r[-1]
+        self.last_ok = 0
+        for ids in self.event_ids:
+            if not ids:
+                continue
+            e = ids[-1]
+            a, b = self.src[e], self.dst[e]
+            if (finals >> a) & 1 and a != b:
+                continue  # another disc ends where this one must leave from
+            if self.s.clear(a, b, finals & ~(1 << b) & ~(1 << a)) is not None:
+                self.last_ok |= 1 << e
+        if not self.last_ok & ~state:
+            raise _Dead("no disc can make the last move with all the others in place")
         return self.pred, self.succ, self.cert, self.tmask
 
     def advance(
@@ -893,6 +913,8 @@ class _Propagator:
                 queue.append(z)
                 self.inq |= 1 << z
         self._run_queue()
+        if not self.last_ok & ~child:
+            raise _Dead("no disc left that can make the last move")
         return self.pred, self.succ, cert, tmask
 
     def move_order(
