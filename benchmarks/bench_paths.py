@@ -89,8 +89,9 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
             graph_only += path is None
             t0 = time.process_time()
             guide = walk_guide(graph, q.walk, poses)
-            find_path(inst, config[i], poses[dst], obs, guide=guide)
+            guided = find_path(inst, config[i], poses[dst], obs, guide=guide)
             t_guided.append(time.process_time() - t0)
+            graph_only += guided is None
     print(
         f"n={n:3d} D={density:.1f} | feasible {_fmt(t_plain)} | guided {_fmt(t_guided)} | "
         f"infeasible {_fmt(t_none)} | graph-only {graph_only} path-only {path_only}"

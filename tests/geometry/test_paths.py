@@ -19,6 +19,7 @@ from rearrange.geometry.arrangement import RegionGraph
 from rearrange.geometry.paths import find_path
 from rearrange.instance import Instance, load_instance
 from rearrange.plan import PlanMove
+from rearrange.realize import walk_guide
 
 EXAMPLES = __import__("pathlib").Path("/work/shared/examples")
 
@@ -368,11 +369,18 @@ def test_agrees_with_region_graph(n, density, seeds):
             for j in range(n):
                 if j != i:
                     occupied |= 1 << (n + j if at_goal[j] else j)
-            graph_ok = graph.query(src_pose, dst_pose, occupied).ok
+            q = graph.query(src_pose, dst_pose, occupied)
+            graph_ok = q.ok
             obs = np.delete(config, i, axis=0)
             path = find_path(inst, config[i], dst, obs)
             if path is not None:
                 assert_valid_path(inst, path, config[i], dst, obs)
+            if graph_ok:  # guided by the walk (as realize_moves does): found too, and valid
+                guided = find_path(
+                    inst, config[i], dst, obs, guide=walk_guide(graph, q.walk, poses)
+                )
+                assert guided is not None
+                assert_valid_path(inst, guided, config[i], dst, obs)
             key = {
                 (True, True): "yes/yes",
                 (False, False): "no/no",
