@@ -128,17 +128,20 @@ def at_goal(positions: Arrangement, n: int) -> int:
     return sum(1 for i, p in enumerate(positions) if p == n + i)
 
 
-def dependency_cycles(table: BufferTable, positions: Arrangement) -> tuple[int, int]:
+def dependency_cycles(
+    table: BufferTable, positions: Arrangement, exclude: int = 0
+) -> tuple[int, int]:
     """Mask of the discs on a dependency cycle among the discs not at goal, and the count of
-    such cycles (strongly connected components with a cycle).
+    such cycles (strongly connected components with a cycle); discs in ``exclude`` (a mask)
+    are left out.
 
     Disc ``j`` depends on ``i`` when ``i``'s current pose overlaps ``j``'s goal (``i`` must
-    leave first).  A disc on a cycle of these dependencies cannot go straight to its goal in
-    any plan without some disc of the cycle being parked elsewhere first, so the number of
-    components estimates how many more perturbations are needed.
+    leave first).  Discs that each move once, straight to their goals, cannot all be on one
+    cycle of these dependencies: one of them must be parked elsewhere first.  The components
+    are disjoint, so their count is a lower bound on the discs still to be perturbed.
     """
     n = table.n
-    todo = [i for i in range(n) if positions[i] != n + i]
+    todo = [i for i in range(n) if positions[i] != n + i and not (exclude >> i) & 1]
     where = {positions[i]: i for i in todo}
     succ: dict[int, list[int]] = {}
     for j in todo:
@@ -207,7 +210,7 @@ def ranked_objects(table: BufferTable, positions: Arrangement) -> list[int]:
 @dataclass
 class InformedOptions:
     optimize: bool = False
-    exhaust_level: bool = True
+    exhaust_level: bool = False
     dive: bool = True
     dive_after: int = 1000
     grace: float = 1.0
@@ -261,6 +264,7 @@ class SuperNodeSearch:
         self.node_level: list[int] = []
         self.node_parent: list[int] = []
         self.node_moves: list[tuple[Move, ...]] = []
+        self.node_g: dict[int, int] = {}  # fewest perturbations of a plan from the node
         self.level_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
         self.done: set[tuple[int, int]] = set()
@@ -301,11 +305,25 @@ class SuperNodeSearch:
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = at_goal(member, self.n)
         cycles = dependency_cycles(self.table, member)[1]
+        # every plan found from here (or deeper) has at least g perturbations
+        g = max(level + 1, level + self.lower_bound(routes))
         nid = self._new(self.start, routes, level, -1, [])
+        self.node_g[nid] = g
         seq = next(self.seq)
-        later = level if self.opts.exhaust_level else level + 1
-        heapq.heappush(self.level_heap, (level, 0, cycles, -goals, seq, nid, 0))
+        later = g if self.opts.exhaust_level else g + 1
+        heapq.heappush(self.level_heap, (g, 0, cycles, -goals, seq, nid, 0))
         heapq.heappush(self.level_heap, (later, 1, cycles, -goals, seq, nid, 1))
+
+    def lower_bound(self, routes: RouteKey) -> int:
+        """Further perturbations any plan from the super node ``routes`` needs, at least.
+
+        Every dependency cycle among the discs not yet perturbed needs one of its discs
+        perturbed (:func:`dependency_cycles`), and the cycles' components are disjoint.
+        """
+        exclude = 0
+        for o, _ in routes:
+            exclude |= 1 << o
+        return dependency_cycles(self.table, self.start, exclude)[1]
 
     def choices(self, nid: int, tier: int) -> list[tuple[int, int]]:
         """The perturbations ``(o, b)`` of super node ``nid``'s tier, best first.
@@ -356,11 +374,11 @@ class SuperNodeSearch:
                 {"seconds": round(elapsed, 6), "transfers": transfers, "buffers_used": buffers}
             )
 
-    def bound(self) -> int:
-        """Super nodes with this many perturbations or more cannot give a better plan."""
-        cap = int(self.opts.max_perturbations)
+    def limit(self) -> int:
+        """Plans need fewer perturbations than this to be worth finding."""
+        cap = int(self.opts.max_perturbations) + 1
         if self.best is not None:
-            cap = min(cap, transfers_and_buffers(self.best, self.n)[1] - 1)
+            cap = min(cap, transfers_and_buffers(self.best, self.n)[1])
         return cap
 
     def step(self, heap: list[tuple[int, ...]], deadline: Deadline) -> bool:
@@ -368,7 +386,7 @@ class SuperNodeSearch:
         entry = heapq.heappop(heap)
         nid, tier = entry[-2], entry[-1]
         level = self.node_level[nid]
-        if (nid, tier) in self.done or level >= self.bound():
+        if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
             return False
         root, routes0 = self.node_root[nid], self.node_routes[nid]
         cursor = self.cursors.get((nid, tier))
@@ -386,13 +404,18 @@ class SuperNodeSearch:
             if (root, routes) in self.seen:
                 continue
             self.seen.add((root, routes))
+            lb = self.lower_bound(routes)
+            if lb:  # a dependency cycle is left: EDFS_DP would fail, skip the call
+                if level + 1 + lb < self.limit():
+                    self.queue_pending(routes, level + 1)
+                continue
             res = self.search.run(root, route_dict(routes), deadline)
             if res.solved:
                 self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
                 found = True
                 i = len(todo)  # every other choice here needs as many transfers
                 break
-            if level + 1 < self.bound():
+            if level + 2 < self.limit():
                 self.queue_pending(routes, level + 1)
         cursor[1] = i
         if i >= len(todo):
@@ -403,8 +426,14 @@ class SuperNodeSearch:
         return found
 
     def optimal(self) -> bool:
-        """No queued super node of the level queue can still beat the best plan."""
-        return not self.level_heap or self.level_heap[0][0] >= self.bound()
+        """No queued super node of the level queue can still beat the best plan.
+
+        Entries are keyed by level, except that without ``exhaust_level`` a super node's
+        tier 1 is queued one level later: the lowest node level queued is then at least the
+        top key minus one.
+        """
+        slack = 0 if self.opts.exhaust_level else 1
+        return not self.level_heap or self.level_heap[0][0] - slack >= self.limit()
 
     def dive(self, deadline: Deadline) -> bool:
         """A few iterations of the informed tree growth; ``True`` when a plan was found."""
