@@ -20,11 +20,12 @@ with ``P(o, b)`` creates the super node with that perturbation added.
 
 Choices (the paper's sections on arrangement, object and buffer selection)
 --------------------------------------------------------------------------
-* **Which super node.** Fewest perturbations first; among equals, the one whose greedy
-  execution (every disc moved towards its next route pose while it can go) brings most discs to
-  their goals, "more similar to the goal arrangement".  With ``exhaust_level`` (default) every
-  choice of a level is tried before any super node of the next level, so the first plan found
-  uses the fewest buffers this search space allows.
+* **Which super node.** Fewest perturbations first (counting a lower bound on those still
+  needed: every dependency cycle among the discs not yet perturbed needs one of them
+  perturbed, see :func:`dependency_cycles`); among equals, the one whose greedy execution
+  (every disc moved towards its next route pose while it can go) leaves fewest cycles and
+  brings most discs to their goals, "more similar to the goal arrangement".  Choices whose
+  lower bound is not zero are not searched (EDFS_DP would fail), only queued deeper.
 * **Which object.** Discs on a dependency cycle (their goals and current poses block each
   other in a ring: one of them must be perturbed) first, then by decreasing inner + outer
   dependency degree (:func:`~rearrange.planners.buffers.rank_objects`).
@@ -34,9 +35,15 @@ Choices (the paper's sections on arrangement, object and buffer selection)
   rank is the sum of its object's and its buffer's rank, so the best buffers of several
   objects come before the poor buffers of the first one.
 * **Fallback.** Every other candidate pose of every disc (occupied now, free later) comes
-  after the informed choices of the same level, in a seeded random order: the paper's random
-  expansion, which keeps the search exhaustive.  ``infeasible`` is reported only when every
-  super node up to ``max_perturbations`` has been expanded with every choice.
+  after the informed choices, in a seeded random order: the paper's random expansion, which
+  keeps the search exhaustive.  By default (``exhaust_level = false``) these come with the
+  next level's informed choices; with ``exhaust_level`` before them.  Either way a plan is
+  returned as *proven* fewest (``stats["exhausted"]``) only when nothing queued can beat it;
+  otherwise the search keeps improving for ``grace`` times the work it took to find it.
+* **Many buffers.** Instances needing many buffers are served by an RRT-like dive over
+  concrete arrangements that shares the time once ``dive_after`` local searches are done
+  (see :class:`SuperNodeSearch`).  ``infeasible`` is reported only when every super node up
+  to ``max_perturbations`` has been expanded with every choice and the dive is off.
 
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
 so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` the search goes on
