@@ -14,9 +14,12 @@ that each can only *remove* freedom (so a path found at any stage is valid):
 2. corridors round the straight segment (or round a ``guide`` polyline derived from the
    region graph's face walk), with only the obstacles near them (see :data:`GUIDED` and
    :data:`STRAIGHT`);
-3. without a guide, small boxes round each endpoint: an endpoint shut in a closed pocket
-   proves "no path" cheaply;
-4. the whole free space, first with coarse polygons, then with *refined* ones.
+3. the whole free space, first with coarse polygons, then with *refined* ones.
+
+A stage in which an endpoint's piece of free space lies wholly inside the window without the
+other endpoint has found a whole component: later stages of its resolution are skipped (and
+at the refined resolution the answer "no path" is final), so a disc shut in a small pocket is
+answered quickly.  Infeasible queries never triangulate the whole space.
 
 Coarse polygons are 16-gons (overshoot 1.96 %).  Refined ones keep that resolution only where
 a circle is farther than ``0.08 * 2r`` from every other circle and wall (there the overshoot
@@ -68,8 +71,6 @@ GUIDED = ((1.01, False), (1.01, True), (3.0, False))
 STRAIGHT = ((1.1, False), (3.0, False))
 #: Then the whole free space: coarse polygons (often enough), then refined (the last word).
 FULL = (False, True)
-#: Half-sizes of the boxes around each endpoint tested for a closed pocket, in units of ``2r``.
-POCKETS = (1.5, 4.0)
 #: Relative tolerance (times the instance size) of point location and exact self-checks.
 _REL_EPS = 1e-11
 
@@ -162,26 +163,38 @@ class _Context:
             if len(obs)
             else np.empty(0)
         )
+        # A stage is "closed" when an endpoint's piece of its space lies inside the window
+        # and lacks the other endpoint: that piece is then a whole component of the free space
+        # at that resolution, so no later stage of the same resolution can succeed, and at
+        # the refined resolution the answer is final.
+        coarse_closed = False
+        done = set()
         for width, refined in GUIDED if guide is not None else STRAIGHT:
+            if (coarse_closed and not refined) or (width, refined) in done:
+                continue
             half = width * self.R
             corridor = _corridor(line, half)
-            sel = np.flatnonzero(near_line < half + reach)
+            sel = np.flatnonzero(near_line < half * _CORRIDOR_GROWTH + reach)
             path, closed = self._stage(corridor, sel, refined=refined)
+            done.add((width, refined))
             if path is not None:
                 return path
-            if closed and refined:  # a wider corridor cannot help
-                break
-        for width in () if guide is not None else POCKETS:  # an endpoint in a closed pocket?
-            half = width * self.R
-            for p in (s, g):
-                box = shapely.box(p[0] - half, p[1] - half, p[0] + half, p[1] + half)
-                cheb = np.abs(obs - np.asarray(p)).max(axis=1) if len(obs) else np.empty(0)
-                sel = np.flatnonzero(cheb < half + reach)
-                path, closed = self._stage(box, sel, refined=True)
+            if closed and not refined:  # shut at the coarse resolution: is it really?
+                coarse_closed = True
+                path, closed = self._stage(corridor, sel, refined=True)
+                done.add((width, True))
                 if path is not None:
                     return path
-                if closed:
-                    return None
+            if closed:
+                return None
+        everything = np.arange(len(obs))
+        for refined in FULL:
+            if coarse_closed and not refined:
+                continue
+            path, closed = self._stage(None, everything, refined=refined)
+            if path is not None or refined:
+                return path
+        return None
         everything = np.arange(len(obs))
         for refined in FULL:
             path, closed = self._stage(None, everything, refined=refined)
@@ -272,7 +285,9 @@ class _Context:
             closed = False
             for p, entry in ((self.s, entry_s), (self.g, entry_g)):
                 mine = parts[list(entry)]
-                if shapely.contains_xy(window, *p) and not np.any(shapely.intersects(mine, edge)):
+                # (a piece cut by the window shares its edge only up to rounding: measure)
+                touches = np.any(shapely.distance(mine, edge) <= 100 * self.eps)
+                if shapely.contains_xy(window, *p) and not touches:
                     closed = True
             return None, closed
         for k in common:  # usually one piece; more only when an endpoint touches several
@@ -680,6 +695,10 @@ def _point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -
     return np.hypot(points[None, :, 0] - closest[..., 0], points[None, :, 1] - closest[..., 1])
 
 
+#: How far a corridor's polygon reaches beyond its nominal half-width (see :func:`_corridor`).
+_CORRIDOR_GROWTH = 1.0 / math.cos(math.pi / 8)
+
+
 def _corridor(line: np.ndarray, half: float) -> shapely.Geometry:
     """A polygon holding every point within ``half`` of the polyline ``line``.
 
@@ -687,7 +706,7 @@ def _corridor(line: np.ndarray, half: float) -> shapely.Geometry:
     the width is enlarged by ``1 / cos(pi / 8)`` to contain the true round buffer.  (Mitre
     joins would lose the tip of a polyline that turns back on itself.)
     """
-    return shapely.buffer(shapely.linestrings(line), half / math.cos(math.pi / 8), quad_segs=2)
+    return shapely.buffer(shapely.linestrings(line), half * _CORRIDOR_GROWTH, quad_segs=2)
 
 
 def _guide_line(s: Point, g: Point, guide: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
