@@ -447,3 +447,18 @@ def test_guide_is_only_a_hint():
         assert_valid_path(inst, path, (3, 6), (17, 6), obs)
     blocked = blocked_line(10.0, 12.0, r, 6.3, 4 * r * (1 - 1e-3))
     assert find_path(inst, (3, 6), (17, 6), blocked, guide=good) is None
+
+
+def test_long_detour_beyond_every_corridor():
+    # a wall of overlapping discs across the room with one gap at the far end: the path has
+    # to leave every corridor round the straight line (the whole-space stages find it)
+    r = 1.0
+    inst = rect(60, 40, r)
+    wall = np.array([[30.0, y] for y in np.arange(r, 40 - 8 * r, 3 * r)])
+    start, goal = (27.0, 5.0), (33.0, 5.0)
+    path = find_path(inst, start, goal, wall)
+    assert path is not None
+    assert_valid_path(inst, path, start, goal, wall)
+    assert max(y for _, y in path) >= wall[:, 1].max() + 2 * r - 1e-9  # round the end
+    closed = np.vstack([wall, [[30.0, 40 - r]], [[30.0, 40 - 4 * r]]])  # shut the gap
+    assert find_path(inst, start, goal, closed) is None
