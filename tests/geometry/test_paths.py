@@ -460,5 +460,5 @@ def test_long_detour_beyond_every_corridor():
     assert path is not None
     assert_valid_path(inst, path, start, goal, wall)
     assert max(y for _, y in path) >= wall[:, 1].max() + 2 * r - 1e-9  # round the end
-    closed = np.vstack([wall, [[30.0, 40 - r]], [[30.0, 40 - 4 * r]]])  # shut the gap
+    closed = np.array([[30.0, y] for y in [*np.arange(r, 40 - r, 3 * r), 40 - r]])  # no gap
     assert find_path(inst, start, goal, closed) is None
