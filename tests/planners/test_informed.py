@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import math
 import time
 
+import numpy as np
 import pytest
 from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 
-from rearrange.generation import generate_instance
+from rearrange.check import check_moves
+from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.generation import generate_instance, sample_buffers
+from rearrange.planners import get_planner
+from rearrange.planners.base import Status
 from rearrange.planners.edfs_dp import RoutedSearch
 from rearrange.planners.informed import (
     add_visit,
@@ -17,6 +23,7 @@ from rearrange.planners.informed import (
 )
 from rearrange.planners.run import solve
 from rearrange.problem import Problem
+from rearrange.realize import realize_moves
 
 
 @pytest.mark.parametrize(
@@ -100,15 +107,42 @@ def test_time_limit_holds_on_a_dense_instance():
         assert out.report.valid
 
 
+class CountingDeadline(Deadline):
+    """A deadline that expires after ``limit`` polls: the same point on every machine."""
+
+    def __init__(self, limit: int) -> None:
+        super().__init__(math.inf)
+        self.calls = 0
+        self.limit = limit
+
+    def check(self) -> None:
+        self.calls += 1
+        if self.calls > self.limit:
+            raise DeadlineExceeded
+
+
 def test_timeout_keeps_the_best_plan_when_optimizing():
-    inst = generate_instance(10, 0.3, seed=0)
+    inst = generate_instance(10, 0.3, seed=2)
+    problem = Problem(inst, sample_buffers(inst, 4, np.random.default_rng(0)))
+    planner = get_planner("informed")(optimize=True, dive_after=0)
+    res = planner.plan(problem, CountingDeadline(20_000), np.random.default_rng(0))
+    assert res.status == Status.TIMEOUT
+    assert res.moves  # the best plan so far is attached
+    imps = res.stats["improvements"]
+    assert len(imps) >= 2 and imps[-1]["transfers"] == len(res.moves)
+    report = check_moves(inst, realize_moves(problem, res.moves))
+    assert report.valid and report.transfers == len(res.moves)
+
+
+def test_timeout_through_the_pipeline_attaches_a_checked_plan():
+    inst = generate_instance(10, 0.3, seed=2)
     params = {"optimize": True, "dive_after": 0}
     t0 = time.perf_counter()
-    out = solve(inst, planner="informed", params=params, time_limit=1.5, seed=0)
-    assert time.perf_counter() - t0 < 1.5 + 0.2
-    assert out.plan.status == "timeout"
-    assert out.result.moves  # the best plan so far is attached, realized and checked
-    assert out.plan.moves and out.report is not None and out.report.valid
+    out = solve(inst, planner="informed", params=params, time_limit=2.0, seed=0)
+    assert time.perf_counter() - t0 < 2.0 * 1.05 + 0.2
+    assert out.plan.status in ("timeout", "solved")
+    if out.plan.moves:
+        assert out.report is not None and out.report.valid
 
 
 def test_dependency_cycles_find_the_swap_and_the_ring():

@@ -218,7 +218,7 @@ def ranked_objects(table: BufferTable, positions: Arrangement) -> list[int]:
 class InformedOptions:
     optimize: bool = False
     exhaust_level: bool = False
-    dive: bool = True
+    dive: str = "tree"
     dive_after: int = 1000
     grace: float = 1.0
     max_perturbations: int = 32
@@ -273,6 +273,7 @@ class SuperNodeSearch:
         self.node_moves: list[tuple[Move, ...]] = []
         self.node_g: dict[int, int] = {}  # fewest perturbations of a plan from the node
         self.level_heap: list[tuple[int, ...]] = []
+        self.dive_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
         self.done: set[tuple[int, int]] = set()
         self.seq = itertools.count()
@@ -305,21 +306,22 @@ class SuperNodeSearch:
             nid = self.node_parent[nid]
         return [m for chunk in reversed(chunks) for m in chunk]
 
-    def queue_pending(self, routes: RouteKey, level: int) -> None:
-        """A super node of the level queue: the start with pending perturbations ``routes``."""
+    def queue_pending(self, routes: RouteKey, level: int, lb: int | None = None) -> None:
+        """A super node: the start with pending perturbations ``routes`` (both queues)."""
         if len(self.node_routes) >= self.opts.max_super_nodes:
             return
-        member, _ = greedy_execution(self.search, self.start, route_dict(routes))
-        goals = at_goal(member, self.n)
-        cycles = dependency_cycles(self.table, member)[1]
+        if lb is None:
+            lb = self.lower_bound(routes)
         # every plan found from here (or deeper) has at least g perturbations
-        g = max(level + 1, level + self.lower_bound(routes))
+        g = max(level + 1, level + lb)
         nid = self._new(self.start, routes, level, -1, [])
         self.node_g[nid] = g
         seq = next(self.seq)
         later = g if self.opts.exhaust_level else g + 1
-        heapq.heappush(self.level_heap, (g, 0, cycles, -goals, seq, nid, 0))
-        heapq.heappush(self.level_heap, (later, 1, cycles, -goals, seq, nid, 1))
+        heapq.heappush(self.level_heap, (g, 0, lb, seq, nid, 0))
+        heapq.heappush(self.level_heap, (later, 1, lb, seq, nid, 1))
+        if self.opts.dive == "routes":
+            heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
 
     def lower_bound(self, routes: RouteKey) -> int:
         """Further perturbations any plan from the super node ``routes`` needs, at least.
@@ -414,7 +416,7 @@ class SuperNodeSearch:
             lb = self.lower_bound(routes)
             if lb:  # a dependency cycle is left: EDFS_DP would fail, skip the call
                 if level + 1 + lb < self.limit():
-                    self.queue_pending(routes, level + 1)
+                    self.queue_pending(routes, level + 1, lb)
                 continue
             res = self.search.run(root, route_dict(routes), deadline)
             if res.solved:
@@ -423,7 +425,7 @@ class SuperNodeSearch:
                 i = len(todo)  # every other choice here needs as many transfers
                 break
             if level + 2 < self.limit():
-                self.queue_pending(routes, level + 1)
+                self.queue_pending(routes, level + 1, 0)
         cursor[1] = i
         if i >= len(todo):
             self.done.add((nid, tier))
@@ -443,7 +445,9 @@ class SuperNodeSearch:
         return not self.level_heap or self.level_heap[0][0] - slack >= self.limit()
 
     def dive(self, deadline: Deadline) -> bool:
-        """A few iterations of the informed tree growth; ``True`` when a plan was found."""
+        """A turn of the dive; ``True`` when a plan was found."""
+        if self.opts.dive == "routes":
+            return bool(self.dive_heap) and self.step(self.dive_heap, deadline)
         for _ in range(_CHUNK):
             moves = self.grower.step(deadline)
             if moves is not None:
@@ -472,7 +476,7 @@ class SuperNodeSearch:
         soft_end = deadline.elapsed() + 0.9 * deadline.remaining()  # seconds
         while self.level_heap:
             turn += 1
-            diving = self.opts.dive and self.search.searches >= self.opts.dive_after
+            diving = self.opts.dive != "off" and self.search.searches >= self.opts.dive_after
             if self.best is None and diving and turn % 2 == 0:
                 found = self.dive(deadline)
             else:
@@ -489,7 +493,7 @@ class SuperNodeSearch:
                     return False
                 if not self.opts.optimize and deadline.elapsed() >= soft_end:
                     return False  # keep time for the paths (optimize has its own reserve)
-        while self.best is None and self.opts.dive:  # the level queue is exhausted
+        while self.best is None and self.opts.dive == "tree":  # the level queue is exhausted
             self.dive(deadline)
         return True
 
@@ -534,6 +538,10 @@ class Informed(Planner):
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         opts: InformedOptions = self.options
+        if opts.dive not in ("routes", "tree", "off"):
+            return PlannerResult(
+                Status.ERROR, message=f"informed.dive must be routes, tree or off: {opts.dive!r}"
+            )
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
