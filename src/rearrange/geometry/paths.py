@@ -62,13 +62,13 @@ FINE = 4 * QUARTER_SEGMENTS
 COARSE_STEP = 16
 #: A circle is refined where it comes within ``NEAR * 2r`` of another circle or a wall.
 NEAR = 0.08
-#: Corridors tried before the whole free space round a guide polyline: (half-width in units
-#: of ``2r``, refined polygons?).  A guide from the region graph's walk has the walk's covered
-#: faces within ``2r * (1 + 1.5e-4)`` of it, so refined polygons in the first corridor leave
-#: a path there; coarse ones usually do too, and cost less.
-GUIDED = ((1.01, False), (1.01, True), (3.0, False))
-#: The same round the straight segment from start to goal, without a guide.
-STRAIGHT = ((1.1, False), (3.0, False))
+#: Corridors tried, with a guide polyline, before the whole free space: (round which line,
+#: half-width in units of ``2r``, refined polygons?).  A guide from the region graph's walk
+#: has the walk's covered faces within ``2r * (1 + 1.5e-4)`` of it, so refined polygons in
+#: its first corridor leave a path there; coarse ones usually do too, and cost less.
+GUIDED = (("guide", 1.01, False), ("guide", 1.01, True), ("guide", 3.0, False))
+#: The same without a guide: round the straight segment from start to goal.
+STRAIGHT = (("straight", 1.1, False), ("straight", 3.0, False))
 #: Then the whole free space: coarse polygons (often enough), then refined (the last word).
 FULL = (False, True)
 #: Relative tolerance (times the instance size) of point location and exact self-checks.
@@ -155,34 +155,39 @@ class _Context:
             return [s, g]
         if self._segments_clear(np.array([s, g])):
             return [s, g]
-        line = np.array([s, g]) if guide is None else _guide_line(s, g, guide)
+        straight = np.array([s, g])
+        lines = {"straight": straight}
+        lines["guide"] = straight if guide is None else _guide_line(s, g, guide)
         reach = self.R / math.cos(math.pi / (FINE / COARSE_STEP))  # largest vertex radius
         obs = self.obstacles
-        near_line = (
-            _point_segment_distances(obs, line[:-1], line[1:]).min(axis=0)
-            if len(obs)
-            else np.empty(0)
-        )
+        near: dict[str, np.ndarray] = {}
         # A stage is "closed" when an endpoint's piece of its space lies inside the window
         # and lacks the other endpoint: that piece is then a whole component of the free space
         # at that resolution, so no later stage of the same resolution can succeed, and at
         # the refined resolution the answer is final.
         coarse_closed = False
         done = set()
-        for width, refined in GUIDED if guide is not None else STRAIGHT:
-            if (coarse_closed and not refined) or (width, refined) in done:
+        for kind, width, refined in GUIDED if guide is not None else STRAIGHT:
+            if (coarse_closed and not refined) or (kind, width, refined) in done:
                 continue
+            line = lines[kind]
+            if kind not in near:
+                near[kind] = (
+                    _point_segment_distances(obs, line[:-1], line[1:]).min(axis=0)
+                    if len(obs)
+                    else np.empty(0)
+                )
             half = width * self.R
             corridor = _corridor(line, half)
-            sel = np.flatnonzero(near_line < half * _CORRIDOR_GROWTH + reach)
+            sel = np.flatnonzero(near[kind] < half * _CORRIDOR_GROWTH + reach)
             path, closed = self._stage(corridor, sel, refined=refined)
-            done.add((width, refined))
+            done.add((kind, width, refined))
             if path is not None:
                 return path
             if closed and not refined:  # shut at the coarse resolution: is it really?
                 coarse_closed = True
                 path, closed = self._stage(corridor, sel, refined=True)
-                done.add((width, True))
+                done.add((kind, width, True))
                 if path is not None:
                     return path
             if closed:
