@@ -462,3 +462,18 @@ def test_long_detour_beyond_every_corridor():
     assert max(y for _, y in path) >= wall[:, 1].max() + 2 * r - 1e-9  # round the end
     closed = np.array([[30.0, y] for y in [*np.arange(r, 40 - r, 3 * r), 40 - r]])  # no gap
     assert find_path(inst, start, goal, closed) is None
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e4])
+def test_scale_invariance(scale):
+    r = 1.0 * scale
+    inst = rect(20 * scale, 12 * scale, r)
+    obs = blocked_line(10.0 * scale, 12.0 * scale, r, 6.3 * scale, 4 * r * (1 + 1e-3))
+    start, goal = (3 * scale, 6 * scale), (17 * scale, 6 * scale)
+    path = find_path(inst, start, goal, obs)
+    assert path is not None
+    pts = np.asarray(path)
+    d = paths._point_segment_distances(obs, pts[:-1], pts[1:]).min()
+    assert d >= 2 * r * (1 - 1e-12)
+    blocked = blocked_line(10.0 * scale, 12.0 * scale, r, 6.3 * scale, 4 * r * (1 - 1e-7))
+    assert find_path(inst, start, goal, blocked) is None
