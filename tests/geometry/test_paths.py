@@ -477,3 +477,16 @@ def test_scale_invariance(scale):
     assert d >= 2 * r * (1 - 1e-12)
     blocked = blocked_line(10.0 * scale, 12.0 * scale, r, 6.3 * scale, 4 * r * (1 - 1e-7))
     assert find_path(inst, start, goal, blocked) is None
+
+
+def test_endpoints_overlapping_within_the_tolerance():
+    # instances accept discs up to `tolerance` closer than 2r; such a start still moves
+    inst = rect(1000, 1000, 30.0)
+    tol = inst.tolerance
+    obs = np.array([[500.0, 500.0], [700.0, 300.0]])
+    start = (500.0 + 60.0 - 0.5 * tol, 500.0)  # 0.5 tol too close to the first obstacle
+    goal = (700.0, 300.0 + 60.0 - 0.5 * tol)  # and the goal to the second
+    path = find_path(inst, start, goal, obs)
+    assert path is not None
+    assert_valid_path(inst, path, start, goal, obs, slack=tol)
+    assert find_path(inst, (500.0 + 60.0 - 2 * tol, 500.0), goal, obs) is None  # beyond it
