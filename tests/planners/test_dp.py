@@ -147,7 +147,9 @@ def test_pruned_and_plain_match_the_oracle(seed: int) -> None:
     goals = list(range(n, 2 * n))
     truth = oracle(graph, list(range(n)), {}, goals)
     for pruning, bidir in ((True, True), (True, False), (False, False), (False, True)):
-        res = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir).search()
+        search = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir)
+        search.dive = seed % 2 == 0  # half with the plain dive first, half the rules at once
+        res = search.search()
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:
             assert replay_ok(graph, list(range(n)), {}, goals, res.moves)
@@ -179,6 +181,7 @@ def test_routes_and_arbitrary_arrangements_match_the_oracle(seed: int) -> None:
     truth = oracle(graph, cur, routes, goals)
     for pruning, bidir in ((True, True), (True, False), (False, False), (False, True)):
         search = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir)
+        search.dive = seed % 2 == 0
         res = search.search(cur, routes)
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:
@@ -220,7 +223,9 @@ def test_precedence_cycle_is_a_proof_without_search() -> None:
     cover[1] |= 1 << 2
     cover[2] |= 1 << 1
     graph = OptionGraph(cover, {(0, 2): [0], (1, 3): [0]})
-    res = MonotoneSearch(graph, [2, 3]).search()
+    search = MonotoneSearch(graph, [2, 3])
+    search.dive = False  # the plain dive would exhaust this tiny space first
+    res = search.search()
     assert res.status == "exhausted"
     assert "precedence" in res.reason or "overlapping" in res.reason
     assert res.nodes == 0
@@ -291,6 +296,7 @@ def test_backward_search_and_meeting_in_the_middle_are_sound() -> None:
         goals = list(range(n, 2 * n))
         truth = oracle(graph, list(range(n)), {}, goals)
         search = MonotoneSearch(graph, goals)
+        search.dive = False
         search.backward_after = int(rng.integers(0, 3))  # start the backward side early
         res = search.search()
         assert res.status == ("solved" if truth else "exhausted")

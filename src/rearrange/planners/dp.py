@@ -90,6 +90,10 @@ can never hold them at the same time, so their intervals are disjoint in every p
    arrangement reached by both joins their halves into a plan.  Instances whose forward
    space is huge often have a tiny backward one, and vice versa.  ``bidirectional=False``
    keeps the forward search alone; ``reached()`` always lists forward arrangements only.
+6. *A plain dive first.*  With pruning, the plain DFS (path dictionary and blocking sets only)
+   first runs for ``n`` expansions: most easy instances are solved by its first descent, and
+   its answer is exact whenever it finishes (plain DFS_DP is complete).  Only when it has not
+   finished do the rules above start, from scratch (``search.dive = False`` skips it).
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
 dictionary only.  Note that with pruning the reached set omits arrangements that violate a
@@ -229,6 +233,8 @@ class MonotoneSearch:
         self.bidirectional = pruning if bidirectional is None else bidirectional
         #: forward expansions before the backward search starts (``None``: ``n``)
         self.backward_after: int | None = None
+        #: with pruning, first try a plain dive of ``n`` expansions (rule 6)
+        self.dive = True
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -342,6 +348,23 @@ class MonotoneSearch:
                 raise ValueError(f"route given for unknown object {o}")
         bidir = self.bidirectional if bidirectional is None else bidirectional
         budget = max_nodes if max_nodes is not None else -1
+        spent = 0
+        if prune and self.dive:
+            # a cheap plain dive first: most easy instances fall to it without any analysis
+            dive_budget = n if budget < 0 else min(n, budget)
+            dive = self._directed(cur, self.goals, routes, deadline, False, blockers=True)
+            try:
+                d_res, _ = next(dive)
+                while d_res.nodes < dive_budget:
+                    next(dive)
+            except StopIteration as stop:  # solved, exhausted (plain DFS is complete) or timeout
+                stop.value.stats["dive"] = True
+                return stop.value
+            else:
+                spent = d_res.nodes
+            if 0 <= budget <= spent:
+                d_res.status = "budget"
+                return d_res
         fwd = self._directed(cur, self.goals, routes, deadline, prune)
         try:
             res, fin = next(fwd)
@@ -367,7 +390,7 @@ class MonotoneSearch:
                 and state ^ movers in b_res._parents
             ):
                 return self._meet(res, fin, b_res, state, state ^ movers)
-            total = res.nodes + (b_res.nodes if b_res is not None else 0)
+            total = spent + res.nodes + (b_res.nodes if b_res is not None else 0)
             if 0 <= budget <= total:
                 return fin("budget", nodes=total)
             warmup = n if self.backward_after is None else self.backward_after
@@ -431,6 +454,7 @@ class MonotoneSearch:
         routes: Mapping[int, Sequence[int]],
         deadline: Deadline,
         prune: bool,
+        blockers: bool | None = None,
     ) -> Iterator[Any]:
         """The DFS from ``cur`` to ``targets`` as a generator: first yields ``(result, finish)``,
         then ``None`` after every expansion; returns the final :class:`SearchResult`."""
@@ -532,6 +556,7 @@ class MonotoneSearch:
 
         # ---- the DFS
         dynamic_order = prune
+        use_blockers = prune if blockers is None else blockers
         clear = self.clear
         at = deadline.at
         static_pred = pred
@@ -586,7 +611,7 @@ class MonotoneSearch:
                 continue
             a, b = src[e], dst[e]
             occ_wo = occ & ~(1 << a)
-            hit = clear(a, b, occ_wo, prune)
+            hit = clear(a, b, occ_wo, use_blockers)
             if hit is None:
                 continue
             parents[child] = (state, Move(ev_obj[e], a, b, hit[1]))
