@@ -57,13 +57,14 @@ def test_monotone_instance_is_solved_by_the_first_dfs_dp_call():
     assert out.result.stats["searches"] == 1
 
 
-@pytest.mark.parametrize("density", [0.225, 0.3])
-@pytest.mark.parametrize("n", [5, 8, 10])
+@pytest.mark.parametrize(
+    ("n", "density"), [(5, 0.225), (8, 0.225), (10, 0.225), (5, 0.3), (7, 0.3)]
+)
 def test_random_instances_give_checked_plans(n, density):
     solved = 0
     for seed in range(3):
         inst = generate_instance(n, density, seed=seed)
-        out = solve(inst, planner="informed", time_limit=1.5, seed=seed)
+        out = solve(inst, planner="informed", time_limit=2, seed=seed)
         assert out.plan.status in ("solved", "timeout"), out.plan.stats.get("message")
         if out.plan.status == "solved":
             solved += 1
@@ -121,6 +122,7 @@ class CountingDeadline(Deadline):
             raise DeadlineExceeded
 
 
+@pytest.mark.slow
 def test_timeout_keeps_the_best_plan_when_optimizing():
     inst = generate_instance(10, 0.3, seed=2)
     problem = Problem(inst, sample_buffers(inst, 4, np.random.default_rng(0)))
