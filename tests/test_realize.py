@@ -2,25 +2,22 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from rearrange.check import check_moves
 from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.examples import load as load_example
 from rearrange.generation import generate_instance
-from rearrange.instance import Instance, load_instance
+from rearrange.instance import Instance
 from rearrange.planners.base import Move
 from rearrange.planners.run import solve
 from rearrange.problem import Problem
 from rearrange.realize import PathNotFound, realize_moves, walk_guide
 
-EXAMPLES = Path("/work/shared/examples")
-
 
 def swap_and_shift() -> Problem:
-    return Problem(load_instance(EXAMPLES / "swap-and-shift.instance.json"))
+    return Problem(load_example("swap-and-shift"))
 
 
 def swap_moves(n: int) -> list[Move]:

@@ -13,15 +13,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rearrange.check import check_moves
+from rearrange.examples import load as load_example
 from rearrange.generation import generate_instance
 from rearrange.geometry import paths
 from rearrange.geometry.arrangement import RegionGraph
 from rearrange.geometry.paths import find_path
-from rearrange.instance import Instance, load_instance
+from rearrange.instance import Instance
 from rearrange.plan import PlanMove
 from rearrange.realize import walk_guide
-
-EXAMPLES = __import__("pathlib").Path("/work/shared/examples")
 
 
 # ---------------------------------------------------------------------- exact verification
@@ -236,7 +235,7 @@ def test_corridor_exactly_one_disc_wide():
 
 
 def test_l_shaped_room_with_post():
-    inst = load_instance(EXAMPLES / "l-with-post.instance.json")
+    inst = load_example("l-with-post")
     s0, s1 = np.array(inst.starts)
     g0, g1 = np.array(inst.goals)
     # object 1 first (object 0 stays at its start), then object 0 round the corner
