@@ -90,8 +90,16 @@ def classify(args, executor, log_dir, out) -> dict[tuple[int, int], list[dict]]:
 
 
 def summarize(rows: list[dict], limit: float) -> dict:
+    """Success rate, mean buffers of the solved runs, median time.
+
+    A run that did not finish in time counts as the limit; one that ended early without a
+    plan (``infeasible``: its search space is exhausted) counts with its own time.
+    """
     solved = [r for r in rows if r.get("status") == "solved"]
-    times = [float(r["time"]) if r.get("status") == "solved" else limit for r in rows]
+    times = [
+        float(r["time"]) if r.get("status") in ("solved", "infeasible") and r.get("time") else limit
+        for r in rows
+    ]
     bufs = [r["buffers_used"] for r in solved if r.get("buffers_used") is not None]
     return {
         "runs": len(rows),
@@ -115,6 +123,7 @@ def main() -> None:
     ap.add_argument("--planners", default=",".join(PLANNERS))
     ap.add_argument("--dense-seeds", type=int, default=None, help="instances per dense size")
     ap.add_argument("--dense-limit", type=float, default=60.0)
+    ap.add_argument("--dense-planners", default="informed")
     args = ap.parse_args()
     q = args.quick
     args.limit = args.limit or (10.0 if q else 300.0)
@@ -144,15 +153,17 @@ def main() -> None:
             out.write(json.dumps(row) + "\n")
             k = int(row["experiment"][3:])
             by_cell[(k, int(row["n_objects"]), row["planner"])].append(row)
-        dense_rows: dict[int, list[dict]] = defaultdict(list)
+        dense_rows: dict[tuple[int, str], list[dict]] = defaultdict(list)
+        dense_planners = [p for p in args.dense_planners.split(",") if p]
         dense_tasks = [
-            task("dense", spec(n, DENSE[0], s), "informed", args.dense_limit)
+            task("dense", spec(n, DENSE[0], s), p, args.dense_limit)
             for n in DENSE[1]
             for s in range(args.dense_seeds)
+            for p in dense_planners
         ]
         for row in executor.map(dense_tasks, log_dir):
             out.write(json.dumps(row) + "\n")
-            dense_rows[int(row["n_objects"])].append(row)
+            dense_rows[(int(row["n_objects"]), row["planner"])].append(row)
 
     for k in (1, 2):
         lines.append(f"\n## {k}-buffer set (density {DENSITY}, limit {args.limit:g} s)\n")
@@ -171,15 +182,16 @@ def main() -> None:
                     f"| {n} | {p} | {s['runs']} | {100 * s['success']:.0f} %{bad} | "
                     f"{s['buffers']:.2f} | {s['median_time']:.3f} | {ratio:.1f}x |"
                 )
-    lines.append(f"\n## density {DENSE[0]}, informed, limit {args.dense_limit:g} s\n")
-    lines.append("| n | runs | success | mean buffers | median s |")
-    lines.append("|---|---|---|---|---|")
+    lines.append(f"\n## density {DENSE[0]}, limit {args.dense_limit:g} s\n")
+    lines.append("| n | planner | runs | success | mean buffers | median s |")
+    lines.append("|---|---|---|---|---|---|")
     for n in DENSE[1]:
-        s = summarize(dense_rows.get(n, []), args.dense_limit)
-        lines.append(
-            f"| {n} | {s['runs']} | {100 * s['success']:.0f} % | {s['buffers']:.2f} | "
-            f"{s['median_time']:.3f} |"
-        )
+        for p in dense_planners:
+            s = summarize(dense_rows.get((n, p), []), args.dense_limit)
+            lines.append(
+                f"| {n} | {p} | {s['runs']} | {100 * s['success']:.0f} % | {s['buffers']:.2f} | "
+                f"{s['median_time']:.3f} |"
+            )
     lines.append(f"\ntotal wall time {time.perf_counter() - t0:.0f} s, jobs {args.jobs}")
     text = "\n".join(lines)
     (out_dir / "summary.md").write_text(text + "\n")
