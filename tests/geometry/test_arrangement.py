@@ -240,7 +240,10 @@ def test_query_walk_blockers_and_reachability_are_consistent() -> None:
             assert q.ok == bool(reach >> dst & 1) or (not q.ok and g.labels[g.pose_face[dst]] & occ)
             if q.ok:
                 walk = q.walk
-                assert walk[0] == g.pose_face[src] and walk[-1] == g.pose_face[dst]
+                for end, face in ((src, walk[0]), (dst, walk[-1])):
+                    if face != g.pose_face[end]:  # left a touching disc first
+                        blocked = g.labels[g.pose_face[end]] & occ
+                        assert blocked and blocked & ~g.touch[end] == 0
                 assert all(b in g.neighbors[a] for a, b in itertools.pairwise(walk))
                 assert all(g.labels[f] & occ == 0 for f in walk)
                 assert q.touched & occ == 0
@@ -268,3 +271,36 @@ def test_face_polygons_tile_the_free_space() -> None:
     g = RegionGraph.build(free, poses, r)
     total = sum(g.face_polygon(f).area for f in range(g.n_faces))
     assert total == pytest.approx(free.area, rel=1e-3)
+
+
+def test_touching_discs_may_stand_side_by_side_and_leave() -> None:
+    """Discs exactly 2r apart touch (allowed): the inflated circles must not forbid moves."""
+    r = 1.0
+    free = box(r, r, 14 - r, 8 - r)
+    # a touching row: each disc moves into the place the next one leaves
+    starts = [[3.0, 4.0], [5.0, 4.0], [7.0, 4.0]]
+    goals = [[5.0, 4.0], [7.0, 4.0], [9.0, 4.0]]
+    poses = np.asarray(starts + goals)
+    g = RegionGraph.build(free, poses, r)
+    n = 3
+    assert g.touch[2] >> 1 & 1 and g.touch[1] >> 2 & 1
+    # object 2 leaves first, away from object 1 that touches it
+    q = g.query(2, n + 2, (1 << 0) | (1 << 1))
+    assert q.ok and q.touched & ((1 << 0) | (1 << 1)) == 0
+    # then object 1 moves to where 2 was, object 2 now on its goal touching it
+    assert g.query(1, n + 1, (1 << 0) | (1 << (n + 2))).ok
+    assert g.query(0, n + 0, (1 << (n + 1)) | (1 << (n + 2))).ok
+    # a disc pinned between two touching discs on a one-disc-wide line cannot move
+    narrow = box(r, 4.0 - 1e-3, 14 - r, 4.0 + 1e-3)
+    g2 = RegionGraph.build(narrow, np.asarray([[3.0, 4.0], [5.0, 4.0], [7.0, 4.0], [5.0, 4.0]]), r)
+    assert not g2.query(1, 3, (1 << 0) | (1 << 2)).ok
+
+
+def test_truly_overlapping_poses_still_block() -> None:
+    r = 1.0
+    free = box(r, r, 14 - r, 8 - r)
+    poses = np.asarray([[3.0, 4.0], [4.9, 4.0], [10.0, 4.0]])
+    g = RegionGraph.build(free, poses, r)
+    assert g.touch[0] == 0
+    q = g.query(0, 2, 1 << 1)
+    assert not q.ok and q.blockers == 1 << 1

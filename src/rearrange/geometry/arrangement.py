@@ -117,6 +117,8 @@ class RegionGraph:
         pose_face: list[int],
         arrangement: _Arrangement | None,
         build_seconds: float,
+        touch: list[int] | None = None,
+        builder: _Builder | None = None,
     ) -> None:
         self.poses = np.asarray(poses, dtype=float)
         self.radius = float(radius)
@@ -134,6 +136,11 @@ class RegionGraph:
                 face_poses[f] |= 1 << p
         self._face_poses = face_poses
         self._polygons: dict[int, Polygon] = {}
+        #: touch[p]: poses whose disc merely touches pose p's disc (centres 2r to 2r(1+eps)
+        #: apart): their inflated circles cover p, yet both discs may stand there at once
+        self.touch = touch if touch is not None else [0] * self.n_poses
+        self._builder = builder
+        self._escapes: dict[tuple[int, int], list[int]] = {}
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -154,7 +161,17 @@ class RegionGraph:
         poses = np.asarray(poses, dtype=float).reshape(-1, 2)
         builder = _Builder(free_space, poses, float(radius), deadline)
         labels, neighbors, pose_face, arr = builder.run()
-        return cls(poses, radius, labels, neighbors, pose_face, arr, time.perf_counter() - t0)
+        return cls(
+            poses,
+            radius,
+            labels,
+            neighbors,
+            pose_face,
+            arr,
+            time.perf_counter() - t0,
+            touch=builder.touch,
+            builder=builder if arr is not None else None,
+        )
 
     # ------------------------------------------------------------------ queries
     def query(self, src: int, dst: int, occupied: int) -> Query:
@@ -169,23 +186,34 @@ class RegionGraph:
         if fs < 0 or fd < 0:
             return Query(False)
         labels = self.labels
+        starts = ends = None
+        block_s = block_d = 0
         hit = labels[fs] & occupied
-        if hit:
-            return Query(False, blockers=hit)
+        if hit:  # only discs touching src may be tolerated: leave them first
+            starts, block_s = self._escape_faces(src, hit, occupied)
+            if not starts:
+                return Query(False, blockers=block_s)
         hit = labels[fd] & occupied
         if hit:
-            return Query(False, blockers=hit)
-        if fs == fd:
+            ends, block_d = self._escape_faces(dst, hit, occupied)
+            if not ends:
+                return Query(False, blockers=block_d)
+        if starts is None and ends is None and fs == fd:
             return Query(True, (fs,), labels[fs])
+        if starts is None:
+            starts = [fs]
+        if ends is None:
+            ends = [fd]
         # bidirectional breadth-first search, always growing the smaller frontier: a pocket
         # around either end is exhausted quickly, and successes meet half way
         neighbors = self.neighbors
-        par_s = {fs: -1}
-        par_d = {fd: -1}
-        front_s = [fs]
-        front_d = [fd]
-        block_s = 0
-        block_d = 0
+        par_s = dict.fromkeys(starts, -1)
+        par_d = dict.fromkeys(ends, -1)
+        for f in starts:
+            if f in par_d:
+                return self._joined(f, par_s, par_d)
+        front_s = list(starts)
+        front_d = list(ends)
         while front_s and front_d:
             grow_s = len(front_s) <= len(front_d)
             front, par, other = (front_s, par_s, par_d) if grow_s else (front_d, par_d, par_s)
@@ -237,12 +265,16 @@ class RegionGraph:
     def reachable_poses(self, src: int, occupied: int) -> int:
         """Bit mask of the poses whose centre lies in a face reachable from pose ``src``."""
         fs = self.pose_face[src]
-        if fs < 0 or self.labels[fs] & occupied:
+        if fs < 0:
             return 0
+        hit = self.labels[fs] & occupied
+        starts = self._escape_faces(src, hit, occupied)[0] if hit else [fs]
         labels, neighbors, face_poses = self.labels, self.neighbors, self._face_poses
-        seen = {fs}
-        frontier = [fs]
-        mask = face_poses[fs]
+        seen = set(starts)
+        frontier = list(starts)
+        mask = 0
+        for f in starts:
+            mask |= face_poses[f]
         for f in frontier:
             for g in neighbors[f]:
                 if g in seen:
@@ -253,6 +285,40 @@ class RegionGraph:
                 mask |= face_poses[g]
                 frontier.append(g)
         return mask
+
+    def escape_faces(self, p: int, touching: int) -> list[int]:
+        """Faces reached from pose ``p`` by a short exact step away from the discs in
+        ``touching`` (a subset of ``self.touch[p]``): where the walk of a disc that starts
+        (or ends) beside touching discs begins (or ends)."""
+        key = (p, touching)
+        cands = self._escapes.get(key)
+        if cands is None:
+            cands = self._builder.escape_candidates(p, touching) if self._builder else []
+            self._escapes[key] = cands
+        return cands
+
+    def _escape_faces(self, p: int, hit: int, occupied: int) -> tuple[list[int], int]:
+        """Faces a disc at pose ``p`` reaches by first leaving the discs it merely touches.
+
+        ``hit`` (the occupied poses covering ``p``'s face) may only hold discs that touch
+        ``p`` (centres between ``2r`` and the inflated ``2r``): touching is allowed, but the
+        inflated circles put ``p`` inside theirs.  A short exact step away from them reaches
+        faces outside their circles; returns the free ones and a blocking set (a subset of
+        ``occupied`` under whose supersets the escape fails too).
+        """
+        if hit & ~self.touch[p]:
+            return [], hit & ~self.touch[p]
+        cands = self.escape_faces(p, hit)
+        free = []
+        blocked = hit
+        labels = self.labels
+        for f in cands:
+            b = labels[f] & occupied
+            if b:
+                blocked |= b
+            else:
+                free.append(f)
+        return free, blocked
 
     def euler_counts(self) -> tuple[int, int, int, int]:
         """``(V, E, F, K)`` of the underlying planar arrangement: ``V - E + F == 1 + K``."""
@@ -301,6 +367,7 @@ class _Builder:
     # -------------------------------------------------------------- driver
     def run(self) -> tuple[list[int], list[tuple[int, ...]], list[int], _Arrangement | None]:
         n_poses = len(self.poses)
+        self.touch = self._touching()
         if self.free.is_empty or self.free.area <= 0 or n_poses == 0:
             return [], [], [-1] * n_poses, None
         self._circles()
@@ -787,6 +854,59 @@ class _Builder:
         return out
 
     # -------------------------------------------------------------- point location
+    def _touching(self) -> list[int]:
+        """Per pose, the poses whose centre lies 2r to 2r(1+eps) away (discs that touch)."""
+        n = len(self.poses)
+        out = [0] * n
+        if n < 2:
+            return out
+        pairs = cKDTree(self.poses).query_pairs(self.R * (1 + 1e-9), output_type="ndarray")
+        if len(pairs) == 0:
+            return out
+        d = np.hypot(*(self.poses[pairs[:, 0]] - self.poses[pairs[:, 1]]).T)
+        band = d >= 2 * self.r * (1 - 1e-7)
+        for i, j in pairs[band].tolist():
+            out[i] |= 1 << j
+            out[j] |= 1 << i
+        return out
+
+    def escape_candidates(self, p: int, hit: int) -> list[int]:
+        """Faces reached from pose ``p`` by a short straight step that leaves, exactly, every
+        disc in ``hit`` (all touching ``p``): sampled directions and step lengths."""
+        c = self.poses[p]
+        qs = self.poses[[q for q in range(len(self.poses)) if hit >> q & 1]]
+        ang = np.linspace(0.0, _TWO_PI, 48, endpoint=False)
+        away = (c - qs) / np.hypot(*(c - qs).T)[:, None]
+        mean = away.sum(axis=0)
+        # sampled directions, straight away from each touched disc, and along each touched
+        # disc (between two discs touching from opposite sides only that way is open)
+        perp = np.stack([-away[:, 1], away[:, 0]], axis=1)
+        dirs = np.vstack([np.stack([np.cos(ang), np.sin(ang)], axis=1), away, perp, -perp])
+        if np.hypot(*mean) > 1e-9:
+            dirs = np.vstack([mean / np.hypot(*mean), dirs])
+        margin = self.R - 2 * self.r
+        steps = np.array([3 * margin, 0.03 * 2 * self.r, 0.1 * 2 * self.r])
+        pts = (c[None, None, :] + steps[None, :, None] * dirs[:, None, :]).reshape(-1, 2)
+        # outside every touched (inflated) circle, and the step keeps >= 2r from each disc
+        d_end = np.hypot(pts[:, None, 0] - qs[None, :, 0], pts[:, None, 1] - qs[None, :, 1])
+        ok = np.all(d_end > self.R * (1 + 1e-9), axis=1)
+        seg = pts - c
+        rel = qs[None, :, :] - c  # (1, Q, 2)
+        t = (rel * seg[:, None, :]).sum(axis=2) / (seg * seg).sum(axis=1)[:, None]
+        closest = c + np.clip(t, 0.0, 1.0)[:, :, None] * seg[:, None, :]
+        d_seg = np.hypot(*(closest - qs[None, :, :]).transpose(2, 0, 1))
+        ok &= np.all(d_seg >= 2 * self.r * (1 - 1e-9), axis=1)
+        ok &= shapely.contains_xy(self.free, pts[:, 0], pts[:, 1])
+        pts = pts[ok]
+        if len(pts) == 0:
+            return []
+        faces = self._locate(pts)
+        seen: list[int] = []
+        for f in faces:
+            if f >= 0 and f not in seen:
+                seen.append(f)
+        return seen
+
     def _locate_poses(self) -> list[int]:
         """Face of every pose centre (centres on the wall are nudged inwards first)."""
         pts = self.poses.copy()
@@ -799,11 +919,15 @@ class _Builder:
                 q = shapely.ops.nearest_points(shrunk, shapely.Point(*pts[i]))[0]
                 pts[i] = (q.x, q.y)
         self.deadline.check()
+        return self._locate(pts)
+
+    def _locate(self, pts: np.ndarray) -> list[int]:
+        """Faces holding the points ``pts``, each within ``R`` of some pose centre."""
         # the first hit of a leftward ray from a pose centre lies within R (its own circle,
         # or the wall before it): test the arcs of circles within 2R and nearby wall pieces
         R = self.R
         tree = cKDTree(self.centers)
-        near_c = tree.query_ball_point(pts, 2 * R * (1 + 1e-9))
+        near_c = tree.query_ball_point(pts, 2.2 * R)
         arc_ids = np.flatnonzero(self.e_circle >= 0)
         by_circle = arc_ids[np.argsort(self.e_circle[arc_ids], kind="stable")]
         counts = np.bincount(self.e_circle[arc_ids], minlength=len(self.centers))
@@ -831,7 +955,7 @@ class _Builder:
                 (wy0[None, :] <= pts[:, 1:2])
                 & (wy1[None, :] >= pts[:, 1:2])
                 & (wx0[None, :] <= pts[:, 0:1])
-                & (wx1[None, :] >= pts[:, 0:1] - R)
+                & (wx1[None, :] >= pts[:, 0:1] - 1.1 * R)
             )
             ko, kw = np.nonzero(m)
             po.append(ko)

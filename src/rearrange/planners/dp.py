@@ -238,9 +238,11 @@ class MonotoneSearch:
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
+        touch = getattr(graph, "touch", None) or [0] * n_poses
         for p in range(n_poses):
             f = int(graph.pose_face[p])
-            cover.append(int(graph.labels[f]) if f >= 0 else 1 << p)
+            # discs that merely touch (centres 2r apart) may stand side by side: not covering
+            cover.append(int(graph.labels[f]) & ~int(touch[p]) if f >= 0 else 1 << p)
         # cover[p]: poses whose disc covers p's centre; overlap[p]: symmetric part
         self._overlap = [
             sum(1 << q for q in _bits(cover[p]) if (cover[q] >> p) & 1) | (1 << p)

@@ -41,14 +41,22 @@ def min_constraint_walk(
     ``forbidden``.
     """
     labels, neighbors = graph.labels, graph.neighbors
-    fs, fd = graph.pose_face[src], graph.pose_face[dst]
-    if fs < 0 or fd < 0 or labels[fs] & forbidden or labels[fd] & forbidden:
-        return None
-    start_set = labels[fs] & counted
-    best: dict[int, tuple[int, int]] = {fs: (start_set.bit_count(), 0)}
-    sets = {fs: start_set}
-    parent = {fs: -1}
-    heap = [(start_set.bit_count(), 0, fs)]
+    sources = _end_faces(graph, src, counted | forbidden)
+    targets = set(_end_faces(graph, dst, counted | forbidden))
+    best: dict[int, tuple[int, int]] = {}
+    sets: dict[int, int] = {}
+    parent: dict[int, int] = {}
+    heap = []
+    for fs in sources:
+        if labels[fs] & forbidden:
+            continue
+        start_set = labels[fs] & counted
+        if fs not in best or (start_set.bit_count(), 0) < best[fs]:
+            best[fs] = (start_set.bit_count(), 0)
+            sets[fs] = start_set
+            parent[fs] = -1
+            heap.append((start_set.bit_count(), 0, fs))
+    heapq.heapify(heap)
     done: set[int] = set()
     pops = 0
     while heap:
@@ -59,7 +67,7 @@ def min_constraint_walk(
         pops += 1
         if deadline is not None and not pops % 256:
             deadline.check()
-        if f == fd:
+        if f in targets:
             walk = []
             touched = 0
             while f >= 0:
@@ -80,6 +88,19 @@ def min_constraint_walk(
                 parent[g] = f
                 heapq.heappush(heap, (key[0], key[1], g))
     return None
+
+
+def _end_faces(graph: RegionGraph, p: int, relevant: int) -> list[int]:
+    """The faces a walk may start (or end) in at pose ``p``: its own face, and where a short
+    exact step away from the relevant discs that merely touch ``p`` leads (touching is
+    allowed, but the region graph's inflated circles put ``p`` inside theirs)."""
+    f = graph.pose_face[p]
+    if f < 0:
+        return []
+    touching = graph.labels[f] & relevant & getattr(graph, "touch", [0] * (p + 1))[p]
+    if not touching:
+        return [f]
+    return [f, *graph.escape_faces(p, touching)]
 
 
 def candidate_walks(
