@@ -22,7 +22,7 @@ class Problem:
     """An instance plus its pose table and region graph (built lazily, under a deadline).
 
     ``extra_buffers`` are candidate buffer centres added to the instance's own ``buffers``
-    (for example sampled by :func:`rearrange.generate.sample_buffers`).
+    (for example sampled by :func:`rearrange.generation.sample_buffers`).
     """
 
     def __init__(self, instance: Instance, extra_buffers: np.ndarray | None = None) -> None:

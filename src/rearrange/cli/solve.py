@@ -71,6 +71,13 @@ def solve(
     if seed < 0:
         fail(f"--seed must be >= 0, got {seed}")
     params = dict(parse_param(p) for p in (param or []))
+    if render is not None:  # a bad picture name must not cost a whole solve
+        from rearrange.viz import RenderError, check_output
+
+        try:
+            check_output(render)
+        except RenderError as err:
+            fail(str(err))
     inst = load_instance(instance) if instance is not None else examples.load(example or "")
     name = planner or DEFAULT_PLANNER
     try:
@@ -95,14 +102,12 @@ def solve(
         line += f"; {st['message']}"
     print(line)
     if render is not None:
-        try:
-            from rearrange.viz import render_to_file
-        except ImportError:
-            fail("cannot render: rearrange.viz.render_to_file is not available")
+        from rearrange.viz import render_to_file
+
         try:
             render_to_file(plan, render)
         except (OSError, ValueError) as err:
-            fail(f"cannot render to {render}: {err}")
+            fail(str(err))
     if plan.status != "solved":
         raise typer.Exit(1)
 
