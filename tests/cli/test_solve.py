@@ -94,13 +94,15 @@ def test_render_writes_a_picture(tmp_path: Path, capsys) -> None:
     assert out.stat().st_size > 0
 
 
-def test_render_without_viz_is_a_one_line_error(
-    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.setitem(sys.modules, "rearrange.viz", None)  # import fails
-    rc = main(["solve", "--example", "l-with-post", "--render", str(tmp_path / "x.png")])
+def test_bad_render_name_fails_before_solving(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "plan.json"
+    rc = main(
+        ["solve", "--example", "l-with-post", "-o", str(out), "--render", str(tmp_path / "x.jpg")]
+    )
     assert rc == 2
-    assert "cannot render" in capsys.readouterr().err
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "x.jpg" in err[0] and "picture type" in err[0]
+    assert not out.exists()  # nothing was solved
 
 
 def test_parse_param_reads_json_values() -> None:
