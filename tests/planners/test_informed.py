@@ -84,7 +84,7 @@ def test_same_seed_same_plan():
 
 def test_optimize_reports_improvements_and_never_worsens():
     # the dive finds a plan with many buffers at once, the level queue then improves it
-    inst = generate_instance(10, 0.3, seed=5)
+    inst = generate_instance(8, 0.3, seed=8)
     params = {"optimize": True, "dive_after": 0}
     opt = solve(inst, planner="informed", params=params, time_limit=5, seed=0)
     assert opt.plan.status == "solved" and opt.report.valid

@@ -22,10 +22,11 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 --------------------------------------------------------------------------
 * **Which super node.** Fewest perturbations first (counting a lower bound on those still
   needed: every dependency cycle among the discs not yet perturbed needs one of them
-  perturbed, see :func:`dependency_cycles`); among equals, the one whose greedy execution
-  (every disc moved towards its next route pose while it can go) leaves fewest cycles and
-  brings most discs to their goals, "more similar to the goal arrangement".  Choices whose
-  lower bound is not zero are not searched (EDFS_DP would fail), only queued deeper.
+  perturbed, see :func:`dependency_cycles`); among equals, the one with fewest cycles left,
+  then the one whose greedy execution (every disc moved towards its next route pose while
+  it can go) brings most discs to their goals, "more similar to the goal arrangement".
+  Choices whose lower bound is not zero are not searched (EDFS_DP would fail), only queued
+  deeper.
 * **Which object.** Discs on a dependency cycle (their goals and current poses block each
   other in a ring: one of them must be perturbed) first, then by decreasing inner + outer
   dependency degree (:func:`~rearrange.planners.buffers.rank_objects`).
@@ -86,17 +87,13 @@ def add_visit(key: RouteKey, obj: int, pose: int) -> RouteKey:
 
 
 def greedy_execution(
-    search: RoutedSearch,
-    root: Arrangement,
-    routes: dict[int, tuple[int, ...]],
-    stop_after: tuple[int, int] | None = None,
+    search: RoutedSearch, root: Arrangement, routes: dict[int, tuple[int, ...]]
 ) -> tuple[Arrangement, list[Move]]:
     """Move discs to their next route pose (buffer, then goal) while any can go.
 
-    A cheap member of the super node: how close it gets to the goal ranks super nodes, and the
-    starts and goals it frees are buffer candidates; the dive continues from it.  Returns the
-    arrangement reached and the moves made (with ``stop_after = (o, b)``: up to the move of
-    ``o`` to ``b``).  Path queries go through the core's caches.
+    A cheap member of the super node: the starts and goals it frees are buffer candidates
+    for the next perturbation.  Returns the arrangement reached and the moves made.  Path
+    queries go through the core's caches.
     """
     n = search.n
     pos = list(root)
@@ -124,15 +121,8 @@ def greedy_execution(
                 pos[o] = b
                 todo[o].pop(0)
                 moves.append(Move(o, a, b, hit[1]))
-                if stop_after == (o, b):
-                    return tuple(pos), moves
                 progress = True
     return tuple(pos), moves
-
-
-def at_goal(positions: Arrangement, n: int) -> int:
-    """Number of discs at their goals."""
-    return sum(1 for i, p in enumerate(positions) if p == n + i)
 
 
 def dependency_cycles(
@@ -232,19 +222,21 @@ _CHUNK = 8  # choices tried per turn before the other queue gets its turn
 class SuperNodeSearch:
     """The engine of ``informed``: super nodes in a priority queue, EDFS_DP to expand them.
 
-    The *level* queue is the paper's order (fewest perturbations, then fewest dependency
-    cycles and most discs at goal after a greedy execution) over super nodes kept as pending
-    routes from the start: level by level it finds the plan with the fewest buffers this
-    search space allows.  Instances that need many buffers would take it long, so with
-    ``dive`` it shares its time, turn by turn, with an RRT-like tree growth over concrete
-    arrangements (:class:`~rearrange.planners.rrt.TreeGrower` with DFS_DP as local planner)
-    whose perturbations are drawn with a bias towards the best ranked discs and buffers
-    (:func:`ranked_move`), once ``dive_after`` local searches are done.  Once a plan with ``p``
-    perturbations is known, the dive stops and only super nodes with fewer than ``p - 1`` are
-    expanded; the plan is returned when none is left (it is then the fewest this search
-    space allows) or, without ``optimize``, after ``grace`` times as many local searches as it
-    took to find it.  Both triggers count work, not seconds, so a seed always gives the same
-    plan (unless the time limit stops the search).
+    The *level* queue is the paper's order (fewest perturbations, counting the lower bound,
+    then fewest dependency cycles left and most discs at goal after a greedy execution) over
+    super nodes kept as pending routes from the start: level by level it finds the plan with
+    the fewest buffers this search space allows.  Instances that need many buffers would take
+    it long, so it shares its time, turn by turn, with a *dive* once ``dive_after`` local
+    searches are done: ``dive = "tree"`` (default) grows an RRT-like tree over concrete
+    arrangements (:class:`~rearrange.planners.rrt.TreeGrower`, DFS_DP as local planner) whose
+    perturbations are drawn with a bias towards the best ranked discs and buffers
+    (:func:`ranked_move`); ``dive = "routes"`` expands the same pending-route super nodes
+    greedily by fewest cycles left; ``"off"`` disables it.  Once a plan with ``p``
+    perturbations is known, the dive stops and only super nodes that can give fewer are
+    expanded; the plan is returned when none is left (it is then the fewest this search space
+    allows) or, without ``optimize``, after ``grace`` times as many local searches as it took
+    to find it.  Both triggers count work, not seconds, so a seed always gives the same plan
+    (unless the time limit stops the search).
 
     Parameters
     ----------
@@ -314,12 +306,14 @@ class SuperNodeSearch:
             lb = self.lower_bound(routes)
         # every plan found from here (or deeper) has at least g perturbations
         g = max(level + 1, level + lb)
+        member, _ = greedy_execution(self.search, self.start, route_dict(routes))
+        goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
         nid = self._new(self.start, routes, level, -1, [])
         self.node_g[nid] = g
         seq = next(self.seq)
         later = g if self.opts.exhaust_level else g + 1
-        heapq.heappush(self.level_heap, (g, 0, lb, seq, nid, 0))
-        heapq.heappush(self.level_heap, (later, 1, lb, seq, nid, 1))
+        heapq.heappush(self.level_heap, (g, 0, lb, -goals, seq, nid, 0))
+        heapq.heappush(self.level_heap, (later, 1, lb, -goals, seq, nid, 1))
         if self.opts.dive == "routes":
             heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
 
