@@ -212,7 +212,7 @@ class InformedOptions:
     dive_after: int = 1000
     grace: float = 1.0
     max_perturbations: int = 32
-    max_super_nodes: int = 200_000
+    max_super_nodes: int = 100_000
     pruning: bool = True
 
 
@@ -230,7 +230,8 @@ class SuperNodeSearch:
     searches are done: ``dive = "tree"`` (default) grows an RRT-like tree over concrete
     arrangements (:class:`~rearrange.planners.rrt.TreeGrower`, DFS_DP as local planner) whose
     perturbations are drawn with a bias towards the best ranked discs and buffers
-    (:func:`ranked_move`); ``dive = "routes"`` expands the same pending-route super nodes
+    (:func:`ranked_move`), half of them at the nodes with most discs at goal, each new node
+    followed by its greedy execution; ``dive = "routes"`` expands the same pending-route super nodes
     greedily by fewest cycles left; ``"off"`` disables it.  Once a plan with ``p``
     perturbations is known, the dive stops and only super nodes that can give fewer are
     expanded; the plan is returned when none is left (it is then the fewest this search space
@@ -461,7 +462,16 @@ class SuperNodeSearch:
         if res.solved:
             self.record(list(res.moves or []), deadline.elapsed())
             return True
-        self.grower = TreeGrower(self.search, dfs_dp_local(self.search), self.rng, ranked_move)
+        search = self.search
+        self.grower = TreeGrower(
+            search,
+            dfs_dp_local(search),
+            self.rng,
+            ranked_move,
+            greedy=0.5,  # half the expansions from the nodes with most discs at goal
+            advance=lambda arr: greedy_execution(search, arr, {})[1],
+            max_nodes=50_000,
+        )
         self.grower.started = True  # the start was just searched
         self.seen.add((self.start, ()))
         self.queue_pending((), 0)
@@ -539,10 +549,13 @@ class Informed(Planner):
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
-        if opts.optimize and math.isfinite(deadline.at):
-            # keep time for turning the best plan into paths and checking it
-            reserve = min(0.5 * deadline.remaining(), 0.05 + 0.01 * problem.n)
-            inner = Deadline(deadline.at - reserve, deadline.started)
+        if math.isfinite(deadline.at):
+            # keep time for freeing the search's memory and, when optimizing, for turning the
+            # best plan into paths and checking it
+            reserve = 0.05 + (0.05 + 0.01 * problem.n if opts.optimize else 0.0)
+            inner = Deadline(
+                deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
+            )
         timed_out = False
         try:
             exhausted = engine.run(inner)

@@ -241,14 +241,45 @@ class TreeGrower:
         local: LocalPlanner,
         rng: np.random.Generator,
         perturb: Perturb = random_perturbation,
+        greedy: float = 0.0,
+        advance: Callable[[Arrangement], list[Move]] | None = None,
+        max_nodes: int = 100_000,
     ) -> None:
         self.search = search
         self.local = local
         self.rng = rng
         self.perturb = perturb
+        self.greedy = greedy
+        self.advance = advance
+        self.max_nodes = max_nodes
         self.tree = ArrangementTree(search.start)
         self.iterations = 0
         self.started = False
+        # tree nodes by the number of discs at goal (for the greedy choice of a node)
+        self.by_goals: dict[int, list[Arrangement]] = {}
+        self._index(search.start)
+
+    def _index(self, arr: Arrangement) -> None:
+        n = self.search.n
+        k = sum(1 for i, p in enumerate(arr) if p == n + i)
+        self.by_goals.setdefault(k, []).append(arr)
+
+    def _add(self, parent: Arrangement, moves: list[Move]) -> Arrangement | None:
+        if len(self.tree) >= self.max_nodes:
+            return None  # a bounded tree: memory, and the time to free it, stay bounded
+        key = self.tree.add(parent, moves)
+        if key is not None:
+            self._index(key)
+        return key
+
+    def pick(self) -> Arrangement:
+        """A tree node: with probability ``greedy`` one with the most discs at goal."""
+        rng = self.rng
+        if self.greedy > 0 and rng.random() < self.greedy:
+            top = self.by_goals[max(self.by_goals)]
+            return top[int(rng.integers(len(top)))]
+        order = self.tree.order
+        return order[int(rng.integers(len(order)))]
 
     def stats(self) -> dict[str, Any]:
         return {"tree_nodes": len(self.tree), "iterations": self.iterations}
@@ -263,22 +294,26 @@ class TreeGrower:
             if moves is not None:
                 return moves
             for _arr, path in reached:
-                tree.add(start, path)
+                self._add(start, path)
             return None
         deadline.check()
         self.iterations += 1
-        node = tree.order[int(self.rng.integers(len(tree)))]
+        node = self.pick()
         move = self.perturb(self.search, node, self.rng)
         if move is None:
             return None
-        child = tree.add(node, [move])
+        child = self._add(node, [move])
         if child is None:
             return None
         moves, reached = self.local(child, deadline)
         if moves is not None:
             return tree.moves_to(child) + moves
         for _arr, path in reached:
-            tree.add(child, path)
+            self._add(child, path)
+        if self.advance is not None:  # and the discs that can go straight home now
+            more = self.advance(child)
+            if more:
+                self._add(child, more)
         return None
 
 
