@@ -8,8 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from rearrange.cli import main
+from cli_helpers import one_line_error, run
 
 EXE = str(Path(sys.executable).parent / "rearrange")
 
@@ -26,19 +25,6 @@ objects = [3, 4]
 density = [0.1]
 count = 2
 """
-
-
-def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
-    code = main(list(args))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(err: str, *parts: str) -> None:
-    assert err.count("\n") == 1 and err.startswith("error: "), err
-    for part in parts:
-        assert part in err, err
-    assert "Traceback" not in err
 
 
 @pytest.fixture

@@ -8,26 +8,13 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_helpers import one_line_error, run
 
 from rearrange import examples
-from rearrange.cli import main
 from rearrange.instance import load_instance
 from rearrange.schema import schema_text
 
 RUN = [sys.executable, "-m", "rearrange"]
-
-
-def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
-    code = main(list(args))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(err: str, *parts: str) -> None:
-    assert err.count("\n") == 1 and err.startswith("error: "), err
-    for part in parts:
-        assert part in err, err
-    assert "Traceback" not in err
 
 
 # ------------------------------------------------------------------------------ generate

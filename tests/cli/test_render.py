@@ -9,29 +9,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import one_line_error, run
 from PIL import Image
 
 from rearrange import examples
-from rearrange.cli import main
 from rearrange.viz import object_colors, plan_timeline, still_figure
 from rearrange.viz.layout import data_to_pixel
 from rearrange.viz.source import load_source
 
 PLAN = str(examples.path("swap-and-shift", "plan"))
 INSTANCE = str(examples.path("swap-and-shift"))
-
-
-def run(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, str, str]:
-    code = main(list(args))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(err: str, *parts: str) -> None:
-    assert err.count("\n") == 1 and err.startswith("error: "), err
-    for part in parts:
-        assert part in err, err
-    assert "Traceback" not in err
 
 
 def test_instance_png_has_the_start_colours(
