@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rearrange.bits import bits
+
 if TYPE_CHECKING:
     from rearrange.geometry.arrangement import RegionGraph
     from rearrange.problem import Problem
@@ -44,16 +46,6 @@ def default_buffer_count(n_objects: int) -> int:
     cost graph faces and search branches, so the count grows slowly with ``n``.
     """
     return max(DEFAULT_SAMPLED_BUFFERS, min(12, n_objects // 4))
-
-
-def bits(mask: int) -> list[int]:
-    """Indices of the set bits of ``mask``, increasing."""
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 def overlap_masks(problem: Problem, graph: RegionGraph | None = None) -> list[int]:
@@ -73,7 +65,8 @@ def overlap_masks(problem: Problem, graph: RegionGraph | None = None) -> list[in
     for p in range(n_poses):
         face = int(graph.pose_face[p]) if graph is not None else -1
         if face >= 0:
-            mask = int(graph.labels[face])  # type: ignore[union-attr]
+            # discs that merely touch (centres 2r apart) may stand side by side
+            mask = int(graph.labels[face]) & ~int(graph.touch[p])  # type: ignore[union-attr]
         else:
             mask = 0
             for q in np.flatnonzero(geometric[p]):

@@ -115,6 +115,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from rearrange.bits import bits
 from rearrange.deadline import Deadline
 from rearrange.planners.base import Move
 
@@ -133,13 +134,6 @@ class _Graph(Protocol):  # the part of RegionGraph the search uses
 
 class _Infeasible(Exception):
     """Raised inside the root analysis when a rule proves that no plan exists."""
-
-
-def _bits(mask: int) -> Iterator[int]:
-    while mask:
-        low = mask & -mask
-        yield low.bit_length() - 1
-        mask ^= low
 
 
 @dataclass
@@ -176,7 +170,7 @@ class SearchResult:
     def arrangement(self, state: int) -> tuple[int, ...]:
         """The pose of every object in the encoded ``state``."""
         phase = [0] * len(self._routes)
-        for e in _bits(state & ~self._root):
+        for e in bits(state & ~self._root):
             phase[self._event_obj[e]] = max(phase[self._event_obj[e]], self._event_rank[e])
         return tuple(route[k] for route, k in zip(self._routes, phase, strict=True))
 
@@ -245,7 +239,7 @@ class MonotoneSearch:
             cover.append(int(graph.labels[f]) & ~int(touch[p]) if f >= 0 else 1 << p)
         # cover[p]: poses whose disc covers p's centre; overlap[p]: symmetric part
         self._overlap = [
-            sum(1 << q for q in _bits(cover[p]) if (cover[q] >> p) & 1) | (1 << p)
+            sum(1 << q for q in bits(cover[p]) if (cover[q] >> p) & 1) | (1 << p)
             for p in range(n_poses)
         ]
         self._ok: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
@@ -579,7 +573,7 @@ class MonotoneSearch:
                 return cands
             # rule 4 along the search: fewest remaining walks through the destination
             tm = data[3]
-            rest = [(f, tm[f]) for f in _bits(full & ~state)]
+            rest = [(f, tm[f]) for f in bits(full & ~state)]
             key = {}
             for e in cands:
                 b, a, mine = dst[e], src[e], own[e]
@@ -742,22 +736,22 @@ class _Propagator:
         before = pred[x] | (1 << x)
         after = succ[y] | (1 << y)
         ev_obj = self.ev_obj
-        for z in _bits(after):
+        for z in bits(after):
             new = before & ~pred[z]
             if new:
                 pred[z] |= new
                 seen = 0
-                for u in _bits(new & ~state):
+                for u in bits(new & ~state):
                     j = ev_obj[u]
                     if not (seen >> j) & 1:
                         seen |= 1 << j
                         self._update_cert(z, j)
-        for z in _bits(before & ~state):
+        for z in bits(before & ~state):
             new = after & ~succ[z]
             if new:
                 succ[z] |= new
                 seen = 0
-                for v in _bits(new):
+                for v in bits(new):
                     j = ev_obj[v]
                     if not (seen >> j) & 1:
                         seen |= 1 << j
@@ -780,7 +774,7 @@ class _Propagator:
         for o, r in enumerate(route_of):
             last_o = len(r) - 1
             for k, p in enumerate(r):
-                for q in _bits(overlap[p] & self.held_mask):
+                for q in bits(overlap[p] & self.held_mask):
                     for j, m in self.holders[q]:
                         if j <= o:
                             continue
@@ -868,7 +862,7 @@ class _Propagator:
         self.pred = list(self.pred0)
         self.succ = [0] * n_events
         for e in range(n_events):
-            for x in _bits(self.pred[e]):
+            for x in bits(self.pred[e]):
                 self.succ[x] |= 1 << e
         self.cert = [0] * n_events
         self.tmask = [0] * n_events
@@ -930,7 +924,7 @@ class _Propagator:
         mask_j = self.obj_mask[j]
         queue = self.queue
         remaining = ((1 << self.n_events) - 1) & ~child & ~mask_j
-        for z in _bits(remaining):
+        for z in bits(remaining):
             if cert[z] & bit:
                 continue
             if not final and self.n_ev[j] - (self.succ[z] & mask_j).bit_count() != k:
@@ -954,7 +948,7 @@ class _Propagator:
         own: list[dict[int, int]] = [{} for _ in self.route_of]
         for f in events:
             mine = own[self.ev_obj[f]]
-            for p in _bits(touched[f]):
+            for p in bits(touched[f]):
                 count[p] = count.get(p, 0) + 1
                 mine[p] = mine.get(p, 0) + 1
         score = {}

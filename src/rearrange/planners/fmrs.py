@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from graphlib import CycleError, TopologicalSorter
 from typing import TYPE_CHECKING
 
+from rearrange.bits import bits
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.dfs_dp import static_objects
-from rearrange.planners.dp import _bits
 from rearrange.planners.mcr import min_constraint_walk
 
 if TYPE_CHECKING:
@@ -28,8 +28,8 @@ if TYPE_CHECKING:
 
 def dependencies(n: int, obj: int, touched: int) -> tuple[set[int], set[int]]:
     """``(before, after)``: discs that must move before / after ``obj`` for this walk."""
-    before = {j for j in _bits(touched & ((1 << n) - 1)) if j != obj}
-    after = {p - n for p in _bits(touched >> n << n) if p < 2 * n and p - n != obj}
+    before = {j for j in bits(touched & ((1 << n) - 1)) if j != obj}
+    after = {p - n for p in bits(touched >> n << n) if p < 2 * n and p - n != obj}
     return before, after
 
 

@@ -63,6 +63,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rearrange.bits import bits
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.buffers import BufferTable, rank_objects
@@ -142,7 +143,7 @@ def dependency_cycles(
     where = {positions[i]: i for i in todo}
     succ: dict[int, list[int]] = {}
     for j in todo:
-        succ[j] = [where[p] for p in _bits(table.overlap[n + j]) if p in where and where[p] != j]
+        succ[j] = [where[p] for p in bits(table.overlap[n + j]) if p in where and where[p] != j]
     # Tarjan's strongly connected components (iterative)
     index: dict[int, int] = {}
     low: dict[int, int] = {}
@@ -186,15 +187,6 @@ def dependency_cycles(
                 u = work[-1][0]
                 low[u] = min(low[u], low[v])
     return out, count
-
-
-def _bits(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 def ranked_objects(table: BufferTable, positions: Arrangement) -> list[int]:

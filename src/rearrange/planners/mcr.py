@@ -17,7 +17,7 @@ from __future__ import annotations
 import heapq
 from typing import TYPE_CHECKING
 
-from rearrange.planners.dp import _bits
+from rearrange.bits import bits
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
@@ -133,7 +133,7 @@ def candidate_walks(
         cons = touched & counted
         if not any(c & cons == c for c in (t & counted for _, t in out)):
             out.append(found)
-        for p in _bits(cons):
+        for p in bits(cons):
             nxt = forbidden | (1 << p)
             if nxt not in seen_forbidden:
                 seen_forbidden.add(nxt)

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rearrange.bits import bits
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.edfs_dp import RoutedSearch
@@ -176,7 +177,7 @@ def fmrs_local(search: RoutedSearch) -> LocalPlanner:
             walk, touched = found
             walks[i] = walk
             ts.add(i)
-            for p in _bits_of(touched & counted & ~here):
+            for p in bits(touched & counted & ~here):
                 if p in holder and holder[p] != i:
                     ts.add(i, holder[p])  # the disc standing there (even on i's goal) first
                 j = p - n
@@ -189,15 +190,6 @@ def fmrs_local(search: RoutedSearch) -> LocalPlanner:
         return [Move(i, arr[i], n + i, walks[i]) for i in order], []
 
     return local
-
-
-def _bits_of(mask: int) -> list[int]:
-    out = []
-    while mask:
-        low = mask & -mask
-        out.append(low.bit_length() - 1)
-        mask ^= low
-    return out
 
 
 def random_perturbation(
