@@ -10,10 +10,11 @@ graph: ``infeasible`` proves that no monotone plan exists.
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
+from rearrange.deadline import DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.dfs_dp import initial_arrangement
 from rearrange.planners.dp import MonotoneSearch
@@ -48,44 +49,76 @@ class Mrs(Planner):
         goals = [problem.goal_pose(i) for i in range(n)]
         cache = MonotoneSearch(graph, goals, pruning=False)  # its path dictionary only
         pos = initial_arrangement(problem)
-        occ = 0
-        for p in pos:
-            occ |= 1 << p
-        todo = [i for i in range(n) if pos[i] != goals[i]]
-        at = deadline.at
-        nodes = 1
-        # frames: (remaining objects, occupied, index of the next candidate)
-        path: list[Move] = []
-        stack: list[list] = [[todo, occ, 0]]
-        while stack:
-            if time.perf_counter() >= at:
-                return PlannerResult(Status.TIMEOUT, stats={"nodes": nodes, **_counts(cache)})
-            frame = stack[-1]
-            remaining, occ, i = frame
-            if not remaining:
-                return PlannerResult(
-                    Status.SOLVED, moves=list(path), stats={"nodes": nodes, **_counts(cache)}
-                )
-            if i >= len(remaining):
-                stack.pop()
-                if path:
-                    path.pop()
-                continue
-            frame[2] = i + 1
-            o = remaining[i]
-            a, b = pos[o], goals[o]
-            occ_wo = occ & ~(1 << a)
-            hit = cache.clear(a, b, occ_wo, use_blockers=False)
-            if hit is None:
-                continue
-            nodes += 1
-            path.append(Move(o, a, b, hit[1]))
-            stack.append([[x for x in remaining if x != o], occ_wo | (1 << b), 0])
+        stats: dict[str, int] = {"nodes": 1}
+        try:
+            moves, _ = backtrack_orders(cache.clear, pos, goals, deadline, stats=stats)
+        except DeadlineExceeded:
+            return PlannerResult(Status.TIMEOUT, stats={**stats, **_counts(cache)})
+        if moves is not None:
+            return PlannerResult(Status.SOLVED, moves=moves, stats={**stats, **_counts(cache)})
         return PlannerResult(
             Status.INFEASIBLE,
-            stats={"nodes": nodes, **_counts(cache)},
+            stats={**stats, **_counts(cache)},
             message="every order of moves was tried",
         )
+
+
+def backtrack_orders(
+    clear: Callable[..., tuple[int, tuple[int, ...] | None] | None],
+    current: Sequence[int],
+    goals: Sequence[int],
+    deadline: Deadline,
+    *,
+    keep_reached: int = 0,
+    stats: dict[str, int] | None = None,
+) -> tuple[list[Move] | None, list[tuple[tuple[int, ...], list[Move]]]]:
+    """mRS from any arrangement: depth-first over move sequences, undoing on failure.
+
+    ``clear(a, b, occupied, use_blockers=False)`` is the path dictionary's query (a cached
+    walk while still clear, else the region graph's).  Returns the moves bringing every disc
+    from ``current`` to its goal (or ``None`` once every order failed) and up to
+    ``keep_reached`` arrangements reached on the way with the moves that reach them (the
+    RRT baseline grows its tree with them).  Raises ``DeadlineExceeded``; counts expanded
+    nodes in ``stats["nodes"]``.
+    """
+    stats = stats if stats is not None else {"nodes": 1}
+    pos = list(current)
+    occ = 0
+    for p in pos:
+        occ |= 1 << p
+    path: list[Move] = []
+    reached: list[tuple[tuple[int, ...], list[Move]]] = []
+    # frames: (remaining objects, occupied, index of the next candidate)
+    stack: list[list[Any]] = [[[i for i in range(len(pos)) if pos[i] != goals[i]], occ, 0]]
+    polls = 0
+    while stack:
+        polls += 1
+        if not polls % 64:
+            deadline.check()
+        frame = stack[-1]
+        remaining, occ, i = frame
+        if not remaining:
+            return list(path), reached
+        if i >= len(remaining):
+            stack.pop()
+            if path:
+                m = path.pop()
+                pos[m.obj] = m.src
+            continue
+        frame[2] = i + 1
+        o = remaining[i]
+        a, b = pos[o], goals[o]
+        occ_wo = occ & ~(1 << a)
+        hit = clear(a, b, occ_wo, use_blockers=False)
+        if hit is None:
+            continue
+        stats["nodes"] = stats.get("nodes", 0) + 1
+        path.append(Move(o, a, b, hit[1]))
+        pos[o] = b
+        if len(reached) < keep_reached:
+            reached.append((tuple(pos), list(path)))
+        stack.append([[x for x in remaining if x != o], occ_wo | (1 << b), 0])
+    return None, reached
 
 
 def _counts(cache: MonotoneSearch) -> dict[str, int]:

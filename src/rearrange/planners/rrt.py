@@ -91,51 +91,17 @@ def dfs_dp_local(search: RoutedSearch) -> LocalPlanner:
 
 
 def mrs_local(search: RoutedSearch) -> LocalPlanner:
-    """mRS (backtracking over move orders, no subset merging) from any arrangement.
+    """mRS (:func:`rearrange.planners.mrs.backtrack_orders`) from any arrangement, sharing the
+    core's path dictionary."""
+    from rearrange.planners.mrs import backtrack_orders
 
-    The same algorithm as :mod:`rearrange.planners.mrs`, started from ``arr`` instead of the
-    starts; it shares the core's path dictionary.
-    """
-    n = search.n
+    goals = [search.n + i for i in range(search.n)]
     clear = search.core.clear
 
     def local(arr: Arrangement, deadline: Deadline):
-        pos = list(arr)
-        occ = 0
-        for p in pos:
-            occ |= 1 << p
-        path: list[Move] = []
-        reached: list[tuple[Arrangement, list[Move]]] = []
-        stack: list[list[Any]] = [[[i for i in range(n) if pos[i] != n + i], occ, 0]]
-        polls = 0
-        while stack:
-            polls += 1
-            if not polls % 64:
-                deadline.check()
-            frame = stack[-1]
-            remaining, occ, i = frame
-            if not remaining:
-                return list(path), []
-            if i >= len(remaining):
-                stack.pop()
-                if path:
-                    m = path.pop()
-                    pos[m.obj] = m.src
-                continue
-            frame[2] = i + 1
-            o = remaining[i]
-            a, b = pos[o], n + o
-            occ_wo = occ & ~(1 << a)
-            hit = clear(a, b, occ_wo, use_blockers=False)
-            if hit is None:
-                continue
-            path.append(Move(o, a, b, hit[1]))
-            pos[o] = b
-            if len(reached) < _REACHED_KEPT:
-                reached.append((tuple(pos), list(path)))
-            stack.append([[x for x in remaining if x != o], occ_wo | (1 << b), 0])
+        moves, reached = backtrack_orders(clear, arr, goals, deadline, keep_reached=_REACHED_KEPT)
         search.searches += 1
-        return None, reached
+        return (moves, []) if moves is not None else (None, reached)
 
     return local
 
