@@ -10,19 +10,21 @@ ends the run as ``infeasible`` for this planner only: other walks might break th
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from graphlib import CycleError, TopologicalSorter
 from typing import TYPE_CHECKING
 
 from rearrange.bits import bits
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.dfs_dp import static_objects
+from rearrange.planners.dfs_dp import initial_arrangement
 from rearrange.planners.mcr import min_constraint_walk
 
 if TYPE_CHECKING:
     import numpy as np
 
     from rearrange.deadline import Deadline
+    from rearrange.geometry.arrangement import RegionGraph
     from rearrange.problem import Problem
 
 
@@ -33,25 +35,50 @@ def dependencies(n: int, obj: int, touched: int) -> tuple[set[int], set[int]]:
     return before, after
 
 
-def order_moves(
-    n: int, walks: dict[int, tuple[tuple[int, ...], int]], problem: Problem
-) -> list[Move] | None:
-    """Moves in a topological order of the walks' dependency graph, ``None`` on a cycle."""
+def fmrs_moves(
+    graph: RegionGraph, arr: Sequence[int], deadline: Deadline | None = None
+) -> tuple[list[Move] | None, str]:
+    """fmRS from the arrangement ``arr`` (``arr[i]``: disc ``i``'s pose; goals ``n + i``).
+
+    One minimum-constraint walk per disc not at its goal; a walk entering the pose another
+    disc stands on makes that disc move first, one entering another disc's goal makes that
+    disc move later; discs already at their goals are never crossed.  Returns the moves in a
+    topological order, or ``None`` and the reason (no walk, or a dependency cycle).
+    """
+    n = len(arr)
+    todo = [i for i in range(n) if arr[i] != n + i]
+    holder = {arr[i]: i for i in todo}
+    fixed = 0
+    counted = 0
+    for i in range(n):
+        if arr[i] == n + i:
+            fixed |= 1 << arr[i]
+        else:
+            counted |= (1 << arr[i]) | (1 << (n + i))
     ts: TopologicalSorter[int] = TopologicalSorter()
-    for i, (_, touched) in walks.items():
-        before, after = dependencies(n, i, touched)
-        ts.add(i, *before)
-        for j in after:
-            ts.add(j, i)
+    walks = {}
+    for i in todo:
+        here = 1 << arr[i]
+        own = here | (1 << (n + i))  # its own poses constrain nobody
+        found = min_constraint_walk(
+            graph, arr[i], n + i, counted & ~own, forbidden=fixed, deadline=deadline
+        )
+        if found is None:
+            return None, f"object {i} has no walk to its goal in the region graph"
+        walk, touched = found
+        walks[i] = walk
+        ts.add(i)
+        for p in bits(touched & counted & ~own):
+            if p in holder and holder[p] != i:
+                ts.add(i, holder[p])  # the disc standing there (even on i's goal) first
+            j = p - n
+            if 0 <= j < n and j != i and arr[j] != p:
+                ts.add(j, i)  # the disc whose goal it crosses moves later
     try:
         order = list(ts.static_order())
     except CycleError:
-        return None
-    return [
-        Move(i, problem.start_pose(i), problem.goal_pose(i), walks[i][0])
-        for i in order
-        if i in walks
-    ]
+        return None, "dependency graph of the chosen paths has a cycle (fmrs is incomplete)"
+    return [Move(i, arr[i], n + i, walks[i]) for i in order], ""
 
 
 @register
@@ -76,37 +103,8 @@ class Fmrs(Planner):
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         graph = problem.graph(deadline)
-        n = problem.n
-        counted = problem.start_mask | problem.goal_mask
-        walks: dict[int, tuple[tuple[int, ...], int]] = {}
-        static = static_objects(problem)
-        fixed = 0  # discs already on their goals never move: nobody may cross them
-        for i in static:
-            fixed |= (1 << problem.start_pose(i)) | (1 << problem.goal_pose(i))
-        for i in range(n):
-            if i in static:
-                continue
-            s, g = problem.start_pose(i), problem.goal_pose(i)
-            own = (1 << s) | (1 << g)
-            found = min_constraint_walk(
-                graph, s, g, counted & ~own & ~fixed, forbidden=fixed, deadline=deadline
-            )
-            if found is None:
-                return PlannerResult(
-                    Status.INFEASIBLE,
-                    stats={"nodes": i + 1},
-                    message=f"object {i} has no walk to its goal in the region graph",
-                )
-            walks[i] = found
-        moves = order_moves(n, walks, problem)
-        stats = {
-            "nodes": n,
-            "constraints": sum((t & counted).bit_count() for _, t in walks.values()),
-        }
+        moves, reason = fmrs_moves(graph, initial_arrangement(problem), deadline)
+        stats = {"nodes": problem.n}
         if moves is None:
-            return PlannerResult(
-                Status.INFEASIBLE,
-                stats=stats,
-                message="dependency graph of the chosen paths has a cycle (fmrs is incomplete)",
-            )
+            return PlannerResult(Status.INFEASIBLE, stats=stats, message=reason)
         return PlannerResult(Status.SOLVED, moves=moves, stats=stats)

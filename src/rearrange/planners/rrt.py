@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rearrange.bits import bits
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.edfs_dp import RoutedSearch
@@ -107,53 +106,12 @@ def mrs_local(search: RoutedSearch) -> LocalPlanner:
 
 
 def fmrs_local(search: RoutedSearch) -> LocalPlanner:
-    """fmRS (one minimum-constraint walk per disc, then a topological order) from any arrangement.
-
-    As :mod:`rearrange.planners.fmrs`, with the discs' current poses in place of their
-    starts: a walk entering disc ``j``'s current pose makes ``j`` move first, one entering
-    ``j``'s goal makes ``j`` move later; discs already at their goals are never crossed.
-    """
-    from graphlib import CycleError, TopologicalSorter
-
-    from rearrange.planners.mcr import min_constraint_walk
-
-    n = search.n
-    graph = search.graph
+    """fmRS (:func:`rearrange.planners.fmrs.fmrs_moves`) from any arrangement."""
+    from rearrange.planners.fmrs import fmrs_moves
 
     def local(arr: Arrangement, deadline: Deadline):
         search.searches += 1
-        todo = [i for i in range(n) if arr[i] != n + i]
-        holder = {arr[i]: i for i in todo}
-        fixed = 0
-        counted = 0
-        for i in range(n):
-            if arr[i] == n + i:
-                fixed |= 1 << arr[i]
-            else:
-                counted |= (1 << arr[i]) | (1 << (n + i))
-        ts: TopologicalSorter[int] = TopologicalSorter()
-        walks = {}
-        for i in todo:
-            here = 1 << arr[i]
-            found = min_constraint_walk(
-                graph, arr[i], n + i, counted & ~here, forbidden=fixed, deadline=deadline
-            )
-            if found is None:
-                return None, []
-            walk, touched = found
-            walks[i] = walk
-            ts.add(i)
-            for p in bits(touched & counted & ~here):
-                if p in holder and holder[p] != i:
-                    ts.add(i, holder[p])  # the disc standing there (even on i's goal) first
-                j = p - n
-                if 0 <= j < n and j != i and arr[j] != p:
-                    ts.add(j, i)  # the disc whose goal it crosses moves later
-        try:
-            order = list(ts.static_order())
-        except CycleError:
-            return None, []
-        return [Move(i, arr[i], n + i, walks[i]) for i in order], []
+        return fmrs_moves(search.graph, arr, deadline)[0], []
 
     return local
 
