@@ -59,7 +59,7 @@ def fmrs_moves(
     walks = {}
     for i in todo:
         here = 1 << arr[i]
-        own = here | (1 << (n + i))  # its own poses constrain nobody
+        own = here | (1 << (n + i))  # not a cost (every walk ends there); a holder still counts
         found = min_constraint_walk(
             graph, arr[i], n + i, counted & ~own, forbidden=fixed, deadline=deadline
         )
@@ -68,7 +68,7 @@ def fmrs_moves(
         walk, touched = found
         walks[i] = walk
         ts.add(i)
-        for p in bits(touched & counted & ~own):
+        for p in bits(touched & counted & ~here):
             if p in holder and holder[p] != i:
                 ts.add(i, holder[p])  # the disc standing there (even on i's goal) first
             j = p - n
