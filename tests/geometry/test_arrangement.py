@@ -304,3 +304,37 @@ def test_truly_overlapping_poses_still_block() -> None:
     assert g.touch[0] == 0
     q = g.query(0, 2, 1 << 1)
     assert not q.ok and q.blockers == 1 << 1
+
+
+def test_free_space_part_without_poses_gets_exact_labels() -> None:
+    """Two rooms joined by an aperture a little narrower than a disc: the free space splits,
+    the right part holds no pose, yet a disc by the aperture covers some of it; those faces
+    are seeded by an exact circle test too."""
+    r = 1.0
+    room = Polygon(
+        [
+            (0, 0),
+            (10, 0),
+            (10, 4.05),
+            (10.01, 4.05),
+            (10.01, 0),
+            (20, 0),
+            (20, 10),
+            (10.01, 10),
+            (10.01, 5.95),
+            (10, 5.95),
+            (10, 10),
+            (0, 10),
+        ]
+    )
+    free = room.buffer(-r)
+    assert free.geom_type == "MultiPolygon"
+    poses = np.array([[9.5, 5.0], [3.0, 3.0], [3.0, 7.0]])
+    g = RegionGraph.build(free, poses, r)
+    big_r = 2 * r * (1 + INFLATION)
+    right = [f for f in range(g.n_faces) if g.face_point(f)[0] > 10.01]
+    assert len(right) == 2  # inside and outside the circle of the pose by the aperture
+    for f in right:
+        x, y = g.face_point(f)
+        d = np.hypot(poses[:, 0] - x, poses[:, 1] - y)
+        assert g.labels[f] == sum(1 << int(i) for i in np.flatnonzero(d < big_r))

@@ -383,7 +383,12 @@ class _Builder:
         self.deadline.check()
         pose_face = self._locate_poses()
         labels, neighbors = self._labels_and_adjacency(pose_face)
-        arr = _Arrangement(
+        arr = self._arrangement(_ROTATION)
+        return labels, neighbors, pose_face, arr
+
+    def _arrangement(self, rotation: float) -> _Arrangement:
+        """The planar structure, its coordinates rotated back by ``rotation`` when drawn."""
+        return _Arrangement(
             self.vx,
             self.vy,
             self.centers,
@@ -396,9 +401,9 @@ class _Builder:
             self.he_final,
             self.he_next,
             self.final_cycles,
+            rotation=rotation,
             euler=self.euler,
         )
-        return labels, neighbors, pose_face, arr
 
     # -------------------------------------------------------------- circles and walls
     def _circles(self) -> None:
@@ -1015,7 +1020,10 @@ class _Builder:
             seed = int(seed_of_part[k])
             if seed < 0:
                 seed = int(np.flatnonzero(part == k)[0])
-                point = np.asarray(_face_polygon_raw(self, seed))
+                # a free-space part holding no pose: the exact test at a point inside
+                # (the builder's own frame, hence rotation 0)
+                q = _face_polygon(self._arrangement(0.0), seed).point_on_surface()
+                point = np.array([q.x, q.y])
             else:
                 point = self.poses[seed_pose[k]]
             labels[seed] = self._exact_label(point)
@@ -1084,23 +1092,3 @@ def _face_polygon(arr: _Arrangement, f: int) -> Polygon:
             parts = [g for g in getattr(poly, "geoms", []) if g.geom_type == "Polygon"]
             poly = max(parts, key=lambda g: g.area) if parts else Polygon()
     return poly
-
-
-def _face_polygon_raw(builder: _Builder, f: int) -> tuple[float, float]:
-    """A point inside face ``f`` during construction (for faces holding no pose)."""
-    arr = _Arrangement(
-        builder.vx,
-        builder.vy,
-        builder.centers,
-        builder.R,
-        builder.e_u,
-        builder.e_v,
-        builder.e_circle,
-        builder.e_t0,
-        builder.e_t1,
-        builder.he_final,
-        builder.he_next,
-        builder.final_cycles,
-    )
-    p = _face_polygon(arr, f).point_on_surface()
-    return (p.x, p.y)
