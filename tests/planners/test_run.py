@@ -87,7 +87,7 @@ def test_a_plan_the_checker_rejects_is_never_solved(monkeypatch: pytest.MonkeyPa
             for m in moves
         ][:1]
 
-    monkeypatch.setattr(run, "_realize", wrong)
+    monkeypatch.setattr(run, "realize_moves", wrong)
     out = solve(inst, planner="dfs_dp")
     assert out.plan.status == "error"
     assert "checker rejected" in out.plan.stats["message"]

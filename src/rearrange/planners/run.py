@@ -28,10 +28,13 @@ import numpy as np
 
 from rearrange.check import CheckReport, check_plan
 from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
-from rearrange.planners.base import Move, PlannerResult, Status, get_planner
+from rearrange.planners.base import PlannerResult, Status, get_planner
+from rearrange.planners.buffers import default_buffer_count
 from rearrange.problem import Problem
+from rearrange.realize import realize_moves
 
 __all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve"]
 
@@ -48,32 +51,11 @@ class SolveOutcome:
     report: CheckReport | None
 
 
-def _realize(problem: Problem, moves: list[Move], deadline: Deadline) -> list[PlanMove]:
-    """Polylines for ``moves`` (helper "paths"), or straight segments while it is missing."""
-    try:
-        from rearrange.realize import realize_moves
-    except ImportError:  # pragma: no cover - only before rearrange.realize exists
-        out = []
-        for m in moves:
-            deadline.check()
-            a, b = problem.poses[m.src], problem.poses[m.dst]
-            out.append(PlanMove(object=m.obj, path=[tuple(a), tuple(b)]))
-        return out
-    return realize_moves(problem, moves, deadline)
-
-
 def _sampled_buffers(
     instance: Instance, count: int | None, rng: np.random.Generator
 ) -> np.ndarray | None:
-    from rearrange.generation import sample_buffers
-
     if count is None:
-        try:
-            from rearrange.planners.buffers import default_buffer_count
-        except ImportError:  # pragma: no cover - only before the non-monotone helper lands
-            count = 4
-        else:
-            count = default_buffer_count(instance.n)
+        count = default_buffer_count(instance.n)
     if count <= 0:
         return None
     return sample_buffers(instance, int(count), rng)
@@ -139,7 +121,7 @@ def solve(
         if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
             t0 = time.perf_counter()
             try:
-                plan_moves = _realize(problem, result.moves, deadline)
+                plan_moves = realize_moves(problem, result.moves, deadline)
             except DeadlineExceeded:
                 plan_moves = []
                 result = PlannerResult(
