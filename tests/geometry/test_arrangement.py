@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,20 +12,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
 
+from rearrange import examples
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.geometry.arrangement import INFLATION, RegionGraph
-from rearrange.instance import load_instance
-
-EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "rearrange" / "examples"
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "examples"
-
-
-def _example(name: str):
-    for folder in (EXAMPLES, SHARED):
-        p = folder / f"{name}.instance.json"
-        if p.exists():
-            return load_instance(p)
-    raise FileNotFoundError(name)
 
 
 def random_poses(rng: np.random.Generator, n: int, density: float, width: float = 1000.0):
@@ -130,7 +118,7 @@ def test_labels_agree_with_exact_circle_test_inside_faces(n: int, density: float
 
 @pytest.mark.parametrize("name", ["l-with-post", "swap-and-shift"])
 def test_examples_match_reference(name: str) -> None:
-    inst = _example(name)
+    inst = examples.load(name)
     poses = inst.poses()
     g = RegionGraph.build(inst.free_space, poses, inst.radius)
     assert sorted(g.labels) == reference_labels(inst.free_space, poses, inst.radius)
@@ -138,7 +126,7 @@ def test_examples_match_reference(name: str) -> None:
 
 
 def test_polygon_workspace_with_hole_blocks_and_allows() -> None:
-    inst = _example("l-with-post")
+    inst = examples.load("l-with-post")
     g = RegionGraph.build(inst.free_space, inst.poses(), inst.radius)
     n = inst.n
     # object 1 (start in the upper arm) reaches its goal in the lower arm, around the post,
