@@ -257,6 +257,7 @@ class SuperNodeSearch:
         self.node_parent: list[int] = []
         self.node_moves: list[tuple[Move, ...]] = []
         self.node_g: dict[int, int] = {}  # fewest perturbations of a plan from the node
+        self.node_rank: list[int] = []  # rank sum of the choices that made the node
         self.level_heap: list[tuple[int, ...]] = []
         self.dive_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
@@ -273,9 +274,16 @@ class SuperNodeSearch:
 
     # ------------------------------------------------------------------ nodes
     def _new(
-        self, root: Arrangement, routes: RouteKey, level: int, parent: int, moves: list[Move]
+        self,
+        root: Arrangement,
+        routes: RouteKey,
+        level: int,
+        parent: int,
+        moves: list[Move],
+        rank: int = 0,
     ) -> int:
         nid = len(self.node_routes)
+        self.node_rank.append(rank)
         self.node_root.append(root)
         self.node_routes.append(routes)
         self.node_level.append(level)
@@ -291,8 +299,13 @@ class SuperNodeSearch:
             nid = self.node_parent[nid]
         return [m for chunk in reversed(chunks) for m in chunk]
 
-    def queue_pending(self, routes: RouteKey, level: int, lb: int | None = None) -> None:
-        """A super node: the start with pending perturbations ``routes`` (both queues)."""
+    def queue_pending(
+        self, routes: RouteKey, level: int, lb: int | None = None, rank: int = 0
+    ) -> None:
+        """A super node: the start with pending perturbations ``routes`` (both queues).
+
+        ``rank`` is the sum of the ranks of the choices that made it (see :meth:`step`).
+        """
         if len(self.node_routes) >= self.opts.max_super_nodes:
             return
         if lb is None:
@@ -301,12 +314,15 @@ class SuperNodeSearch:
         g = max(level + 1, level + lb)
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
-        nid = self._new(self.start, routes, level, -1, [])
+        nid = self._new(self.start, routes, level, -1, [], rank)
         self.node_g[nid] = g
         seq = next(self.seq)
         later = g if self.opts.exhaust_level else g + 1
-        heapq.heappush(self.level_heap, (g, 0, lb, -goals, seq, nid, 0))
-        heapq.heappush(self.level_heap, (later, 1, lb, -goals, seq, nid, 1))
+        # (level key, tier, rank of the next choice, lb, -goals, seq, node, tier): the rank
+        # of the node's first choice is not known before its choices are listed, but it is at
+        # least the node's own rank (:meth:`step` re-queues the node once it knows it)
+        heapq.heappush(self.level_heap, (g, 0, rank, lb, -goals, seq, nid, 0))
+        heapq.heappush(self.level_heap, (later, 1, rank, lb, -goals, seq, nid, 1))
         if self.opts.dive == "routes":
             heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
 
@@ -321,44 +337,54 @@ class SuperNodeSearch:
             exclude |= 1 << o
         return dependency_cycles(self.table, self.start, exclude)[1]
 
-    def choices(self, nid: int, tier: int) -> list[tuple[int, int]]:
-        """The perturbations ``(o, b)`` of super node ``nid``'s tier, best first.
+    def choices(self, nid: int, tier: int) -> list[tuple[int, int, int]]:
+        """The perturbations ``(o, b, rank)`` of super node ``nid``'s tier, best first.
 
         Tier 0 (and 2, a dive node's): the buffers each disc reaches at the root, by the
-        paper's ranking, then those it reaches in the greedy execution; ordered by object rank
+        paper's ranking, then those it reaches in the greedy execution; ranked by object rank
         + buffer rank.  Tier 1: every other candidate pose of every disc, in a seeded random
-        order.
+        order, ranked after every tier-0 choice (``_CHUNK`` choices per rank step).
         """
         table = self.table
         root = self.node_root[nid]
         routes = route_dict(self.node_routes[nid])
         member, _ = greedy_execution(self.search, root, routes)
-        objs = ranked_objects(table, root)
+        # discs still short of their goals in the greedy execution first (ranked there): the
+        # perturbations so far did not let them through
+        stuck = ranked_objects(table, member)
+        objs = stuck + [o for o in ranked_objects(table, root) if o not in stuck]
+        same = table.same_place
         informed: list[tuple[int, int, int, int]] = []
         seen: set[tuple[int, int]] = set()
         for i, o in enumerate(objs):
             if o in routes:
                 continue  # a further visit of a perturbed disc: tier 1
             j = 0
-            for arr in (root, member) if member != root else (root,):
-                if arr[o] != root[o]:
-                    continue  # o went on to its goal in the greedy execution
-                for b in table.rank(arr, o, reachable_only=True):
-                    if (o, b) not in seen:
-                        seen.add((o, b))
-                        informed.append((i + j, i, o, b))
-                        j += 1
+            lists = [
+                table.rank(arr, o, reachable_only=True)
+                for arr in ((root, member) if member != root else (root,))
+                if arr[o] == root[o]  # else o went on to its goal in the greedy execution
+            ]
+            # clean buffers o cannot reach yet: a pending route visits its buffer whenever
+            # the search gets there, and by then the discs in the way may have moved
+            lists.append([b for b in table.clean_buffers if not (same[root[o]] >> b) & 1])
+            for b in itertools.chain.from_iterable(lists):
+                if (o, b) not in seen:
+                    seen.add((o, b))
+                    informed.append((i + j, i, o, b))
+                    j += 1
         informed.sort()
         if tier != 1:
-            return [(o, b) for _, _, o, b in informed]
+            return [(o, b, r) for r, _, o, b in informed]
         rest = [
             (o, b)
             for o in range(self.n)
             for b in table.rank(root, o, reachable_only=False)
             if (o, b) not in seen and root[o] != self.n + o
         ]
+        top = informed[-1][0] + 1 if informed else 0
         order = self.rng.permutation(len(rest))
-        return [rest[k] for k in order]
+        return [(*rest[k], top + i // _CHUNK) for i, k in enumerate(order)]
 
     # ------------------------------------------------------------------ expansion
     def record(self, moves: list[Move], elapsed: float) -> None:
@@ -378,22 +404,37 @@ class SuperNodeSearch:
         return cap
 
     def step(self, heap: list[tuple[int, ...]], deadline: Deadline) -> bool:
-        """Try a few choices of the best task of ``heap``; ``True`` when a plan was found."""
+        """Try the next choices of the best task of ``heap``; ``True`` when a plan was found.
+
+        Level-queue tasks are keyed by the rank of their next untried choice plus the rank of
+        the node itself (the rank sum of the choices that made it), so the super nodes of a
+        level are expanded side by side, best rank sums first, instead of one node's every
+        choice before the next node's first: a two-buffer plan whose second choice ranks well
+        for another first choice comes early.  The key changes only the order of the tasks;
+        every task is still run to its end (the search stays exhaustive).
+        """
         entry = heapq.heappop(heap)
         nid, tier = entry[-2], entry[-1]
         level = self.node_level[nid]
         if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
             return False
         root, routes0 = self.node_root[nid], self.node_routes[nid]
+        keyed = heap is self.level_heap
         cursor = self.cursors.get((nid, tier))
         if cursor is None:
             self.expansions += 1
             cursor = self.cursors[(nid, tier)] = [self.choices(nid, tier), 0]
         todo, i = cursor
+        base = self.node_rank[nid]
+        if keyed and i < len(todo) and base + todo[i][2] > entry[2]:
+            # the first choice ranks worse than the key promised: queue the task by it
+            heapq.heappush(heap, (*entry[:2], base + todo[i][2], *entry[3:]))
+            return False
         found = False
         stop = min(i + _CHUNK, len(todo))
-        while i < stop:
-            o, b = todo[i]
+        first = todo[i][2] if i < len(todo) else 0
+        while i < stop and (not keyed or todo[i][2] == first):
+            o, b, rank = todo[i]
             i += 1
             deadline.check()
             routes = add_visit(routes0, o, b)
@@ -403,7 +444,7 @@ class SuperNodeSearch:
             lb = self.lower_bound(routes)
             if lb:  # a dependency cycle is left: EDFS_DP would fail, skip the call
                 if level + 1 + lb < self.limit():
-                    self.queue_pending(routes, level + 1, lb)
+                    self.queue_pending(routes, level + 1, lb, base + rank)
                 continue
             res = self.search.run(root, route_dict(routes), deadline)
             if res.solved:
@@ -412,11 +453,13 @@ class SuperNodeSearch:
                 i = len(todo)  # every other choice here needs as many transfers
                 break
             if level + 2 < self.limit():
-                self.queue_pending(routes, level + 1, 0)
+                self.queue_pending(routes, level + 1, 0, base + rank)
         cursor[1] = i
         if i >= len(todo):
             self.done.add((nid, tier))
             del self.cursors[(nid, tier)]
+        elif keyed:
+            heapq.heappush(heap, (*entry[:2], base + todo[i][2], *entry[3:]))
         else:
             heapq.heappush(heap, entry)
         return found
