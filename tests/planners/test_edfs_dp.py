@@ -9,7 +9,7 @@ import pytest
 from nm_cases import chain, corridor_swap, make, ring, swap, two_swaps
 
 from rearrange.deadline import Deadline
-from rearrange.generation import generate_instance
+from rearrange.generation import generate_instance, sample_buffers
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
 from rearrange.planners.edfs_dp import (
@@ -114,3 +114,26 @@ def test_time_limit_holds():
     assert out.plan.status in ("timeout", "solved", "infeasible")
     if out.plan.status == "solved":
         assert out.report.valid
+
+
+def test_routed_settings_change_no_answer_and_are_restored():
+    # routed searches run backward from the start without the plain dive; plain ones do not
+    inst = generate_instance(8, 0.225, seed=2)  # non-monotone; 15 of 60 choices work
+    problem = Problem(inst, sample_buffers(inst, 4, np.random.default_rng(0)))
+    graph = problem.graph()
+    tuned = RoutedSearch(problem, graph)
+    plain = RoutedSearch(problem, graph, routed_backward_after=None, routed_dive=True)
+    core = tuned.core
+    before = (core.backward_after, core.dive)
+    seen = {"solved": 0, "exhausted": 0}
+    for o, b in single_choices(tuned.table, tuned.start, reachable_only=False)[:60]:
+        a = tuned.run(tuned.start, {o: (b,)}, Deadline.never())
+        c = plain.run(plain.start, {o: (b,)}, Deadline.never())
+        assert a.status == c.status
+        seen[a.status] += 1
+        assert (core.backward_after, core.dive) == before
+    assert seen["exhausted"] > 0 and seen["solved"] > 0
+    assert (
+        tuned.run(tuned.start, None, Deadline.never()).status
+        == plain.run(plain.start, None, Deadline.never()).status
+    )

@@ -41,9 +41,28 @@ class RoutedSearch:
 
     ``run(current, routes, deadline)`` is the EDFS_DP local planner: it returns the core's
     :class:`~rearrange.planners.dp.SearchResult` and counts searches and expanded states.
+
+    Searches with routes run with the core's backward search from the start
+    (``backward_after = routed_backward_after``, default 0) and without its plain dive
+    (``dive = routed_dive``, default off); plain searches keep the core's defaults.  Why: a
+    routed search in the informed search or the brute force almost always *fails*, and its
+    proof is what costs.  The plain dive (rule 6 of :mod:`rearrange.planners.dp`) pays only
+    when a plan is found in the first descent, and the backward search (rule 5) often
+    exhausts a much smaller space than the forward one (the goal side is the crowded one:
+    every disc that needs a buffer is blocked at its goal).  On the 2-buffer instances at
+    n = 18 and 20 this halves the time of the local searches (see
+    ``benchmarks/results/informed_n20_2buffer.txt``).  Both settings change only how the
+    core spends its time, never an answer: the core is complete either way.
     """
 
-    def __init__(self, problem: Problem, graph: RegionGraph, pruning: bool = True) -> None:
+    def __init__(
+        self,
+        problem: Problem,
+        graph: RegionGraph,
+        pruning: bool = True,
+        routed_backward_after: int | None = 0,
+        routed_dive: bool = False,
+    ) -> None:
         self.problem = problem
         self.graph = graph
         self.n = problem.n
@@ -53,6 +72,8 @@ class RoutedSearch:
         self.start: tuple[int, ...] = tuple(initial_arrangement(problem))
         self.searches = 0
         self.nodes = 0
+        self.routed_backward_after = routed_backward_after
+        self.routed_dive = routed_dive
 
     def run(
         self,
@@ -62,7 +83,16 @@ class RoutedSearch:
         max_nodes: int | None = None,
     ) -> SearchResult:
         """EDFS_DP from ``current`` with ``routes``; raises ``DeadlineExceeded`` on timeout."""
-        res = self.core.search(current, routes, deadline=deadline, max_nodes=max_nodes)
+        core = self.core
+        if routes and any(routes.values()):
+            saved = core.backward_after, core.dive
+            core.backward_after, core.dive = self.routed_backward_after, self.routed_dive
+            try:
+                res = core.search(current, routes, deadline=deadline, max_nodes=max_nodes)
+            finally:
+                core.backward_after, core.dive = saved
+        else:
+            res = core.search(current, routes, deadline=deadline, max_nodes=max_nodes)
         self.searches += 1
         self.nodes += res.nodes
         if res.status == "timeout":
