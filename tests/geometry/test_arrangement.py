@@ -14,6 +14,7 @@ from shapely.geometry import Polygon, box
 
 from rearrange import examples
 from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.generation import generate_instance
 from rearrange.geometry.arrangement import INFLATION, RegionGraph
 
 
@@ -326,3 +327,29 @@ def test_free_space_part_without_poses_gets_exact_labels() -> None:
         x, y = g.face_point(f)
         d = np.hypot(poses[:, 0] - x, poses[:, 1] - y)
         assert g.labels[f] == sum(1 << int(i) for i in np.flatnonzero(d < big_r))
+
+
+@pytest.mark.parametrize("log_distance", [-9.5, -8.5, -8, -7.5, -7, -6.5, -6, -5.5, -4, -3])
+def test_nearly_coincident_poses_keep_every_label_sound(log_distance: float) -> None:
+    """A pose a hair away from another (here 10**log_distance circle radii) must not break
+    the labels: every pose's centre lies in its own circle, and a third disc cannot reach a
+    pose that stands inside an occupied one.  Circles between about 1e-8 R and 1e-6 R apart
+    used to give a face at the first pose's centre without that pose's bit."""
+    rng = np.random.default_rng(int(-log_distance * 10))
+    for seed in range(12):
+        inst = generate_instance(20, 0.3, seed=seed)
+        poses = inst.poses()
+        big_r = 2 * inst.radius
+        i = int(rng.integers(len(poses)))
+        angle = rng.uniform(0, 2 * math.pi)
+        near = poses[i] + 10**log_distance * big_r * np.array([math.cos(angle), math.sin(angle)])
+        if not inst.free_space.contains(shapely.Point(near)):
+            continue
+        all_poses = np.vstack([poses, near])
+        g = RegionGraph.build(inst.free_space, all_poses, inst.radius)
+        last = len(all_poses) - 1
+        for p in range(len(all_poses)):
+            assert (g.labels[g.pose_face[p]] >> p) & 1, (seed, p)
+        for k in range(len(all_poses) - 1):
+            if k != i and np.hypot(*(poses[k] - poses[i])) >= big_r:
+                assert not (g.reachable_poses(k, 1 << i) >> last) & 1, (seed, k)

@@ -16,7 +16,10 @@ circles), in floating point with explicit handling of the degenerate cases:
   narrower than ``4r * INFLATION`` (= 6e-4 r, tight);
 * near-tangent circle/circle and circle/wall pairs are resolved towards *overlap* (a forced
   tiny lens), which can only close passages, never open one;
-* poses at the same centre share one circle; vertices closer than ``1e-9 R`` are merged.
+* poses closer than ``MERGE * R`` share one circle (the first one's): the shared circle,
+  inflated, still contains every merged pose's true 2r-disc, so this stays sound, and it
+  avoids near-coincident circles, whose hair-thin crescents broke the labels between about
+  ``1e-8 R`` and ``1e-6 R``; vertices closer than ``1e-9 R`` are merged.
 
 The construction is vectorised with numpy: intersections, arcs, the angular order of the
 half-edges at every vertex and the face cycles (orbits of the ``next`` permutation).  Faces
@@ -57,6 +60,8 @@ from rearrange.deadline import Deadline
 INFLATION = 1.5e-4
 #: Vertices closer than this (times the circle radius) are one vertex.
 _SNAP = 1e-9
+#: poses closer than ``MERGE * R`` share one circle (well below ``INFLATION``, so sound)
+MERGE = 1e-5
 #: Near-tangent pairs get a lens of at least this half-width (times the circle radius).
 _MIN_HALF_CHORD = 1e-6
 #: Pairs this close to tangency (relative) are treated as overlapping.
@@ -407,8 +412,8 @@ class _Builder:
 
     # -------------------------------------------------------------- circles and walls
     def _circles(self) -> None:
-        """Group poses at the same centre into one circle."""
-        tol = _SNAP * self.R
+        """Group poses closer than ``MERGE * R`` into one circle (see the module docstring)."""
+        tol = MERGE * self.R
         tree = cKDTree(self.poses)
         pairs = tree.query_pairs(tol, output_type="ndarray")
         n = len(self.poses)
