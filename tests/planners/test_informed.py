@@ -14,8 +14,10 @@ from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import generate_instance, sample_buffers
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
-from rearrange.planners.edfs_dp import RoutedSearch
+from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
 from rearrange.planners.informed import (
+    InformedOptions,
+    SuperNodeSearch,
     add_visit,
     dependency_cycles,
     greedy_execution,
@@ -176,3 +178,35 @@ def test_greedy_execution_follows_routes_and_add_visit_appends():
     assert arr == search.start and moves == []
     arr, moves = greedy_execution(search, search.start, {0: (5,)})  # disc 0 to disc 1's goal
     assert moves and moves[0].obj == 0
+
+
+def test_level_grace_bounds_the_search_after_a_level_plan():
+    # a 2-buffer instance: the first plan comes from the level queue; what follows can only
+    # prove it optimal (here it does, given the work), so a short grace returns the same plan
+    inst = generate_instance(10, 0.225, seed=0)
+    short = solve(inst, planner="informed", params={"level_grace": 0.0}, time_limit=10, seed=0)
+    long = solve(inst, planner="informed", params={"level_grace": 2.0}, time_limit=10, seed=0)
+    for out in (short, long):
+        assert out.plan.status == "solved" and out.report.valid
+        assert out.report.buffers_used == 2
+    assert short.result.stats["searches"] < long.result.stats["searches"]
+    assert long.result.stats["exhausted"] and not short.result.stats["exhausted"]
+
+
+def test_level_expansion_interleaves_super_nodes_by_rank_sum():
+    # the level queue's tasks: after the root, level-1 super nodes are expanded side by side
+    inst = generate_instance(18, 0.225, seed=10)
+    problem = Problem(inst, sample_buffers(inst, 4, np.random.default_rng(0)))
+    search = RoutedSearch(problem, problem.graph())
+    engine = SuperNodeSearch(search, np.random.default_rng(0), InformedOptions(dive="off"))
+    engine.run(Deadline.never())
+    assert transfers_and_buffers(engine.best, search.n)[1] == 2
+    # one node's every choice before the next node's first took thousands of local searches
+    # here (the plan needs a clean buffer disc 8 cannot reach at the start)
+    assert search.searches < 1000
+    # more than one level-1 node had its choices listed before the plan was found
+    assert engine.expansions > 3
+    # every task key is (level key, tier, rank of the next choice, ...): ranks never fall
+    # below the node's own rank
+    for entry in engine.level_heap:
+        assert entry[2] >= engine.node_rank[entry[-2]]

@@ -202,7 +202,8 @@ class InformedOptions:
     exhaust_level: bool = False
     dive: str = "tree"
     dive_after: int = 1000
-    grace: float = 1.0
+    grace: float = 2.0
+    level_grace: float = 0.25
     max_perturbations: int = 32
     max_super_nodes: int = 100_000
     pruning: bool = True
@@ -516,15 +517,14 @@ class SuperNodeSearch:
         while self.level_heap:
             turn += 1
             diving = self.opts.dive != "off" and self.search.searches >= self.opts.dive_after
-            if self.best is None and diving and turn % 2 == 0:
-                found = self.dive(deadline)
-            else:
-                found = self.step(self.level_heap, deadline)
+            from_dive = self.best is None and diving and turn % 2 == 0
+            found = self.dive(deadline) if from_dive else self.step(self.level_heap, deadline)
             if found:
                 if self.optimal():
                     return True
-                if not self.opts.optimize:
-                    grace_end = min(grace_end, self.search.searches * (1.0 + self.opts.grace))
+                if not self.opts.optimize and grace_end == math.inf:  # the first plan
+                    grace = self.opts.grace if from_dive else self.opts.level_grace
+                    grace_end = self.search.searches * (1.0 + grace)
             if self.best is not None:
                 if self.optimal():
                     return True
