@@ -22,17 +22,25 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 --------------------------------------------------------------------------
 * **Which super node.** Fewest perturbations first (counting a lower bound on those still
   needed: every dependency cycle among the discs not yet perturbed needs one of them
-  perturbed, see :func:`dependency_cycles`); among equals, the one with fewest cycles left,
-  then the one whose greedy execution (every disc moved towards its next route pose while
-  it can go) brings most discs to their goals, "more similar to the goal arrangement".
-  Choices whose lower bound is not zero are not searched (EDFS_DP would fail), only queued
-  deeper.
-* **Which object.** Discs on a dependency cycle (their goals and current poses block each
-  other in a ring: one of them must be perturbed) first, then by decreasing inner + outer
-  dependency degree (:func:`~rearrange.planners.buffers.rank_objects`).
+  perturbed, see :func:`dependency_cycles`).  Among equals, the super nodes are expanded
+  *side by side*, a few choices at a time, by the *rank sum* of the choice to try next plus
+  the choices that made the node (ties: fewest cycles left, then most discs at their goals
+  after the node's greedy execution, "more similar to the goal arrangement").  Why: a
+  2-buffer plan is a pair of choices, and a pair whose second choice ranks well under some
+  other first choice used to wait until one node's every choice had been tried (18:10 and
+  20:13 at density 0.225 fell to the dive's 5-buffer plans that way).  The order changes
+  only which choice comes first; every choice of every node is still tried.  Choices whose
+  lower bound is not zero are not searched (EDFS_DP would fail), only queued deeper.
+* **Which object.** Discs still short of their goals in the super node's greedy execution
+  first (the perturbations so far did not let them through), ranked there; among them those
+  on a dependency cycle (their goals and current poses block each other in a ring: one of
+  them must be perturbed) first, then by decreasing inner + outer dependency degree
+  (:func:`~rearrange.planners.buffers.rank_objects`).
 * **Which buffer.** The paper's ranking (:meth:`~rearrange.planners.buffers.BufferTable.rank`),
-  reachable ones only: clean candidate buffers, starts of discs at goal, free goals, judged at
-  the root and at its greedy execution (where more starts and goals are free).  A choice's
+  reachable ones: clean candidate buffers, starts of discs at goal, free goals, judged at
+  the root and at its greedy execution (where more starts and goals are free); then the clean
+  buffers the disc cannot reach yet (a pending route visits its buffer whenever the search
+  gets there, and the discs in the way may have moved by then: 18:10 needs one).  A choice's
   rank is the sum of its object's and its buffer's rank, so the best buffers of several
   objects come before the poor buffers of the first one.
 * **Fallback.** Every other candidate pose of every disc (occupied now, free later) comes
@@ -40,7 +48,12 @@ Choices (the paper's sections on arrangement, object and buffer selection)
   keeps the search exhaustive.  By default (``exhaust_level = false``) these come with the
   next level's informed choices; with ``exhaust_level`` before them.  Either way a plan is
   returned as *proven* fewest (``stats["exhausted"]``) only when nothing queued can beat it;
-  otherwise the search keeps improving for ``grace`` times the work it took to find it.
+  otherwise the search keeps improving for a *grace* counted in local searches: after a
+  plan from the level queue ``level_grace`` (0.25) times the searches it took to find it,
+  since only the lower levels' fallback choices can still beat such a plan (on instances
+  that need two buffers nothing can, and proving it cost half the time); after a plan from
+  the dive (usually several buffers too many) ``grace`` (2.0) times, so the level queue can
+  still find the few-buffer plan.
 * **Many buffers.** Instances needing many buffers are served by an RRT-like dive over
   concrete arrangements that shares the time once ``dive_after`` local searches are done
   (see :class:`SuperNodeSearch`).  ``infeasible`` is reported only when every super node up
@@ -216,7 +229,8 @@ class SuperNodeSearch:
     """The engine of ``informed``: super nodes in a priority queue, EDFS_DP to expand them.
 
     The *level* queue is the paper's order (fewest perturbations, counting the lower bound,
-    then fewest dependency cycles left and most discs at goal after a greedy execution) over
+    then the rank sum of the next choice, fewest dependency cycles left and most discs at goal
+    after a greedy execution; see :meth:`step`) over
     super nodes kept as pending routes from the start: level by level it finds the plan with
     the fewest buffers this search space allows.  Instances that need many buffers would take
     it long, so it shares its time, turn by turn, with a *dive* once ``dive_after`` local
@@ -224,13 +238,14 @@ class SuperNodeSearch:
     arrangements (:class:`~rearrange.planners.rrt.TreeGrower`, DFS_DP as local planner) whose
     perturbations are drawn with a bias towards the best ranked discs and buffers
     (:func:`ranked_move`), half of them at the nodes with most discs at goal, each new node
-    followed by its greedy execution; ``dive = "routes"`` expands the same pending-route super nodes
-    greedily by fewest cycles left; ``"off"`` disables it.  Once a plan with ``p``
+    followed by its greedy execution; ``dive = "routes"`` expands the same pending-route super
+    nodes greedily by fewest cycles left; ``"off"`` disables it.  Once a plan with ``p``
     perturbations is known, the dive stops and only super nodes that can give fewer are
     expanded; the plan is returned when none is left (it is then the fewest this search space
-    allows) or, without ``optimize``, after ``grace`` times as many local searches as it took
-    to find it.  Both triggers count work, not seconds, so a seed always gives the same plan
-    (unless the time limit stops the search).
+    allows) or, without ``optimize``, after ``level_grace`` (a level-queue plan) or ``grace``
+    (a dive plan) times as many local searches as it took to find it.  Both triggers count
+    work, not seconds, so a seed always gives the same plan (unless the time limit stops the
+    search).
 
     Parameters
     ----------
@@ -259,6 +274,7 @@ class SuperNodeSearch:
         self.node_moves: list[tuple[Move, ...]] = []
         self.node_g: dict[int, int] = {}  # fewest perturbations of a plan from the node
         self.node_rank: list[int] = []  # rank sum of the choices that made the node
+        self.node_member: dict[int, Arrangement] = {}  # its greedy execution
         self.level_heap: list[tuple[int, ...]] = []
         self.dive_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
@@ -316,6 +332,7 @@ class SuperNodeSearch:
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
         nid = self._new(self.start, routes, level, -1, [], rank)
+        self.node_member[nid] = member  # for its choices (greedy executions cost queries)
         self.node_g[nid] = g
         seq = next(self.seq)
         later = g if self.opts.exhaust_level else g + 1
@@ -349,7 +366,9 @@ class SuperNodeSearch:
         table = self.table
         root = self.node_root[nid]
         routes = route_dict(self.node_routes[nid])
-        member, _ = greedy_execution(self.search, root, routes)
+        member = self.node_member.get(nid)
+        if member is None:
+            member, _ = greedy_execution(self.search, root, routes)
         # discs still short of their goals in the greedy execution first (ranked there): the
         # perturbations so far did not let them through
         stuck = ranked_objects(table, member)
