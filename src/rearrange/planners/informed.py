@@ -275,6 +275,7 @@ class SuperNodeSearch:
         self.node_g: dict[int, int] = {}  # fewest perturbations of a plan from the node
         self.node_rank: list[int] = []  # rank sum of the choices that made the node
         self.node_member: dict[int, Arrangement] = {}  # its greedy execution
+        self._lb_cache: dict[int, int] = {}  # lower bound by mask of perturbed discs
         self.level_heap: list[tuple[int, ...]] = []
         self.dive_heap: list[tuple[int, ...]] = []
         self.cursors: dict[tuple[int, int], list[Any]] = {}
@@ -353,7 +354,10 @@ class SuperNodeSearch:
         exclude = 0
         for o, _ in routes:
             exclude |= 1 << o
-        return dependency_cycles(self.table, self.start, exclude)[1]
+        lb = self._lb_cache.get(exclude)
+        if lb is None:  # it depends only on which discs are perturbed: cached by that set
+            lb = self._lb_cache[exclude] = dependency_cycles(self.table, self.start, exclude)[1]
+        return lb
 
     def choices(self, nid: int, tier: int) -> list[tuple[int, int, int]]:
         """The perturbations ``(o, b, rank)`` of super node ``nid``'s tier, best first.
