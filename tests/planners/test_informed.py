@@ -210,3 +210,12 @@ def test_level_expansion_interleaves_super_nodes_by_rank_sum():
     # below the node's own rank
     for entry in engine.level_heap:
         assert entry[2] >= engine.node_rank[entry[-2]]
+
+
+def test_routes_dive_shares_the_level_queues_steps():
+    # dive = "routes" runs the same step() on its own queue (no rank keys there)
+    inst = generate_instance(10, 0.225, seed=0)
+    params = {"dive": "routes", "dive_after": 0}
+    out = solve(inst, planner="informed", params=params, time_limit=10, seed=0)
+    assert out.plan.status == "solved" and out.report.valid and out.report.solved
+    assert out.report.buffers_used == 2
