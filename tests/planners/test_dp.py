@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rearrange.deadline import Deadline
-from rearrange.planners.dp import MonotoneSearch
+from rearrange.planners.dp import MonotoneSearch, _SuffixLayers
 
 
 @dataclass
@@ -304,3 +304,106 @@ def test_backward_search_and_meeting_in_the_middle_are_sound() -> None:
         if truth:
             assert replay_ok(graph, list(range(n)), {}, goals, res.moves)
     assert {("solved", "both"), ("exhausted", "backward")} <= directions
+
+
+def sparse_graph(rng: np.random.Generator, n: int) -> OptionGraph:
+    """Few forced precedences and many blocked walks: infeasibility shows late in the plan."""
+    n_poses = 2 * n
+    cover = [1 << p for p in range(n_poses)]
+    for i in range(n):
+        for j in range(n):
+            if i != j and rng.random() < 0.02:
+                cover[i] |= 1 << (n + j)
+                cover[n + j] |= 1 << i
+    options: dict[tuple[int, int], list[int]] = {}
+    for a in range(n_poses):
+        for b in range(a + 1, n_poses):
+            opts = []
+            for _ in range(int(rng.integers(1, 3))):
+                extra = sum(1 << p for p in range(n_poses) if rng.random() < 0.1)
+                opts.append(extra & ~(1 << a) & ~(1 << b))
+            options[(a, b)] = opts
+    return OptionGraph(cover, options)
+
+
+def test_suffix_layers_only_prune_dead_states() -> None:
+    # rule 7 on its own: every reachable state it calls dead has no plan (exact oracle)
+    pruned = 0
+    for seed in range(40):
+        rng = np.random.default_rng(3000 + seed)
+        n = int(rng.integers(5, 9))
+        graph = sparse_graph(rng, n)
+        goals = list(range(n, 2 * n))
+        search = MonotoneSearch(graph, goals)
+        search.max_layer = int(rng.integers(1, 60))  # stop deepening at various depths
+        layers = _SuffixLayers(search, tuple(range(n)), Deadline.never(), (1 << n) - 1)
+        decided = None
+        while layers._gen is not None and decided is None:
+            decided = layers.step()
+        if decided is not None:  # the bounded search was the whole backward search
+            assert decided.status == (
+                "solved" if oracle(graph, list(range(n)), {}, goals) else "exhausted"
+            )
+            continue
+        reached = MonotoneSearch(graph, goals, pruning=False).search()
+        for state in reached.states():
+            if layers.dead(state):
+                pruned += 1
+                arrangement = [goals[o] if (state >> o) & 1 else o for o in range(n)]
+                assert not oracle(graph, arrangement, {}, goals), (seed, state)
+    assert pruned > 0  # the rule was exercised
+
+
+def test_suffix_layers_keep_the_search_exact() -> None:
+    fired = 0
+    for seed in range(120):
+        rng = np.random.default_rng(5000 + seed)
+        n = int(rng.integers(6, 11))
+        graph = sparse_graph(rng, n)
+        goals = list(range(n, 2 * n))
+        truth = oracle(graph, list(range(n)), {}, goals)
+        search = MonotoneSearch(graph, goals)
+        search.dive = False
+        search.backward_after = 0  # start the bounded backward searches at once
+        search.max_layer = int(rng.integers(1, 200))
+        res = search.search()
+        assert res.status == ("solved" if truth else "exhausted"), res.reason
+        if truth:
+            assert replay_ok(graph, list(range(n)), {}, goals, res.moves)
+        fired += res.stats.get("suffix_pruned", 0) > 0
+        plain = MonotoneSearch(graph, goals, pruning=False).search()
+        assert plain.status == res.status
+    assert fired > 0
+
+
+def test_suffix_layers_leave_routed_and_budgeted_searches_alone() -> None:
+    rng = np.random.default_rng(5)
+    graph = random_graph(rng, 5, 2)
+    search = MonotoneSearch(graph, list(range(5, 10)))
+    search.dive = False
+    routed = search.search(routes={0: (10,)})
+    budgeted = search.search(max_nodes=10**6)
+    assert "suffix_depth" not in routed.stats
+    assert "suffix_depth" not in budgeted.stats
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(30, 0.2, 4), (40, 0.2, 13)])
+def test_suffix_layers_agree_with_plain_dfs_dp_on_generated_instances(
+    n: int, density: float, seed: int
+) -> None:
+    from rearrange.generation import generate_instance
+    from rearrange.planners.dfs_dp import initial_arrangement
+    from rearrange.problem import Problem
+
+    problem = Problem(generate_instance(n, density, seed=seed))
+    graph = problem.graph()
+    goals = [problem.goal_pose(i) for i in range(n)]
+    search = MonotoneSearch(graph, goals)
+    search.dive = False
+    search.backward_after = 0
+    res = search.search(initial_arrangement(problem), deadline=Deadline.after(20))
+    plain = MonotoneSearch(graph, goals, pruning=False).search(
+        initial_arrangement(problem), deadline=Deadline.after(20)
+    )
+    assert res.stats["suffix_pruned"] > 0  # instances picked because rule 7 prunes there
+    assert res.status == plain.status != "timeout"

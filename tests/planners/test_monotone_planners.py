@@ -111,3 +111,23 @@ def test_dfs_dp_plans_pass_the_exact_checker(seed: int) -> None:
     if out.plan.status == "solved":
         assert out.report is not None and out.report.solved
         assert len(out.plan.moves) == n
+
+
+def test_non_monotone_instance_decided_by_the_suffix_layers() -> None:
+    # n = 50, D = 0.2, seed 18 of the monotone benchmark: a plain forward DFS_DP needed
+    # minutes; the sets of discs that can make the last moves (rule 7) prove it at once
+    inst = generate_instance(50, 0.2, seed=18)
+    out = solve(inst, planner="dfs_dp", time_limit=30)
+    assert out.plan.status == "infeasible", out.plan.stats.get("message")
+    assert out.plan.stats["suffix_pruned"] > 0
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(30, 0.2, 4), (40, 0.2, 13), (20, 0.3, 7)])
+def test_pruned_and_plain_dfs_dp_agree_on_denser_instances(
+    n: int, density: float, seed: int
+) -> None:
+    inst = generate_instance(n, density, seed=seed)
+    a = solve(inst, planner="dfs_dp", time_limit=10)
+    b = solve(inst, planner="dfs_dp", params={"pruning": False}, time_limit=10)
+    assert "timeout" not in (a.plan.status, b.plan.status)
+    assert a.plan.status == b.plan.status

@@ -24,7 +24,8 @@ bidirectional=None)``
     ``nodes`` counts expanded states (both directions; ``max_nodes`` bounds their sum);
     ``reached()`` yields every accessible arrangement the
     search reached, each with the moves that reach it from ``current`` (partial solutions for
-    the informed search); ``stats`` holds query and cache counters.
+    the informed search); ``stats`` holds query and cache counters (with rule 7 also
+    ``suffix_depth``, ``suffix_layer``, ``suffix_nodes`` and ``suffix_pruned``).
 
 States and moves
 ----------------
@@ -94,6 +95,27 @@ can never hold them at the same time, so their intervals are disjoint in every p
    first runs for ``n`` expansions: most easy instances are solved by its first descent, and
    its answer is exact whenever it finishes (plain DFS_DP is complete).  Only when it has not
    finished do the rules above start, from scratch (``search.dive = False`` skips it).
+7. *Suffix layers* (no routes, both directions, no ``max_nodes``).  Read backwards, the last
+   ``k`` moves of any plan are ``k`` moves of the reversed problem from the goals (walks are
+   undirected, each move sees the same occupied poses), so the set ``S`` of discs making them
+   is a state at depth ``k`` of the backward search, and so is every shorter suffix on the way;
+   none of these states is discarded by a sound rule, as each lies on a (reversed) plan.  A
+   backward DFS_DP limited to depth ``k`` (states with ``k`` moves done are recorded, not
+   expanded) therefore reaches, once it finishes, every such ``S`` among the states it did not
+   prove dead: the *layer* of depth ``k``.  A forward state whose undone discs ``U`` were reached
+   by legal moves lies on a plan only if its last ``min(k, |U|)`` moves are made by discs of
+   ``U``: if ``|U| >= k``, some set of the layer must lie inside ``U``; if ``|U| < k``, ``U`` itself
+   must be an alive backward state of depth ``|U|``.  Forward states failing this are dead and
+   are not expanded.  The bounded searches (``k = 2, 4, ...``, each one started afresh when the
+   previous one finishes, until a layer holds more than ``max_layer`` sets) are stepped along
+   the forward search after its first ``n`` expansions, one expansion per step; a deeper
+   layer only prunes more, and a state pruned before is dead anyway, so skipping it later
+   loses nothing.  A bounded search that cut no state off is the whole backward search and
+   decides the problem as in rule 5.
+   Instances whose infeasibility only shows in the last few moves (a few discs that can only
+   move late, blocked by the goals of discs the forward search keeps placing in every order)
+   no longer make the forward search enumerate those orders (``search.suffix_layers = False``
+   turns the rule off).
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
 dictionary only.  Note that with pruning the reached set omits arrangements that violate a
@@ -111,7 +133,7 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -229,6 +251,10 @@ class MonotoneSearch:
         self.backward_after: int | None = None
         #: with pruning, first try a plain dive of ``n`` expansions (rule 6)
         self.dive = True
+        #: with pruning, both directions and no routes: enumerate the last moves (rule 7)
+        self.suffix_layers = True
+        #: rule 7 stops deepening once a layer holds more sets than this
+        self.max_layer = 4000
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -361,35 +387,58 @@ class MonotoneSearch:
             if 0 <= budget <= spent:
                 d_res.status = "budget"
                 return d_res
-        fwd = self._directed(cur, self.goals, routes, deadline, prune)
-        try:
-            res, fin = next(fwd)
-        except StopIteration as stop:
-            return stop.value
-        bwd = None
-        b_res: SearchResult | None = None
         # meeting in the middle (unrouted problems: both directions encode states alike)
         meet = not any(routes.values())
         movers = 0
         for o in range(n):
             if cur[o] != self.goals[o]:
                 movers |= 1 << o
+        # rule 7: the sets of discs that can make the last k moves, enumerated alongside
+        suffix = (
+            _SuffixLayers(self, cur, deadline, movers)
+            if prune and meet and bidir and budget < 0 and self.suffix_layers
+            else None
+        )
+        fwd = self._directed(
+            cur, self.goals, routes, deadline, prune, dead=None if suffix is None else suffix.dead
+        )
+        try:
+            res, fin = next(fwd)
+        except StopIteration as stop:
+            return stop.value
+        bwd = None
+        b_res: SearchResult | None = None
+        info = suffix
+
+        def out(r: SearchResult) -> SearchResult:
+            if info is not None:
+                r.stats.update(info.stats())
+                r.nodes += r.stats["suffix_nodes"]
+            return r
+
         while True:
             try:
                 state = next(fwd)
             except StopIteration as stop:
-                return stop.value
+                return out(stop.value)
             if (
                 b_res is not None
                 and meet
                 and state is not None
                 and state ^ movers in b_res._parents
             ):
-                return self._meet(res, fin, b_res, state, state ^ movers)
+                return out(self._meet(res, fin, b_res, state, state ^ movers))
             total = spent + res.nodes + (b_res.nodes if b_res is not None else 0)
             if 0 <= budget <= total:
-                return fin("budget", nodes=total)
+                return out(fin("budget", nodes=total))
             warmup = n if self.backward_after is None else self.backward_after
+            if suffix is not None and res.nodes >= warmup:
+                decided = suffix.step()
+                if decided is not None:
+                    done = self._from_backward(res, fin, decided)
+                    if done is not None:
+                        return out(done)
+                    suffix = None  # timed out: the forward search reports it
             if bidir and bwd is None and res.nodes >= warmup:
                 back_routes = {o: tuple(reversed(tuple(v))) for o, v in routes.items()}
                 bwd = self._directed(self.goals, cur, back_routes, deadline, prune)
@@ -400,7 +449,7 @@ class MonotoneSearch:
                     bwd = None
                     done = self._from_backward(res, fin, b_res)
                     if done is not None:
-                        return done
+                        return out(done)
                     bidir = False
             if bwd is not None:
                 try:
@@ -409,11 +458,12 @@ class MonotoneSearch:
                     bwd = None
                     done = self._from_backward(res, fin, stop.value)
                     if done is not None:
-                        return done
+                        return out(done)
                     bidir = False  # backward timed out: the forward search reports it
                 else:
                     if meet and state is not None and state ^ movers in res._parents:
-                        return self._meet(res, fin, b_res, state ^ movers, state)  # type: ignore[arg-type]
+                        meet_res = self._meet(res, fin, b_res, state ^ movers, state)  # type: ignore[arg-type]
+                        return out(meet_res)
 
     @staticmethod
     def _meet(
@@ -451,9 +501,18 @@ class MonotoneSearch:
         deadline: Deadline,
         prune: bool,
         blockers: bool | None = None,
+        max_depth: int | None = None,
+        alive: dict[int, int] | None = None,
+        dead: Callable[[int], bool] | None = None,
     ) -> Iterator[Any]:
         """The DFS from ``cur`` to ``targets`` as a generator: first yields ``(result, finish)``,
-        then ``None`` after every expansion; returns the final :class:`SearchResult`."""
+        then ``None`` after every expansion; returns the final :class:`SearchResult`.
+
+        ``max_depth``: states with that many events done are not expanded (a search that left
+        one unexpanded ends with status ``"depth"``, not ``"exhausted"``).  ``alive`` collects
+        every reached state not proved dead, mapped to its number of events done.  ``dead``:
+        a sound test, applied to every reached state before it is expanded (rule 7).
+        """
         n = self.n
 
         # ---- events: object o's last event is id o, its earlier ones get ids n, n+1, ...
@@ -591,6 +650,9 @@ class MonotoneSearch:
         ]
         nodes = 1
         result.nodes = 1
+        cut = False
+        if alive is not None:
+            alive[0] = 0
         while stack:
             if time.perf_counter() >= at:
                 result.nodes = nodes
@@ -616,6 +678,8 @@ class MonotoneSearch:
                 result.nodes = nodes
                 return finish("solved")
             yield child
+            if dead is not None and dead(child):
+                continue
             child_data = None
             if prop is not None:
                 try:
@@ -625,17 +689,111 @@ class MonotoneSearch:
                 except _Timeout:
                     result.nodes = nodes
                     return finish("timeout")
+            if max_depth is not None:
+                depth = (child & ~root).bit_count()
+                if alive is not None:
+                    alive[child & ~root] = depth
+                if depth >= max_depth:
+                    cut = True
+                    continue
             nodes += 1
             result.nodes = nodes
             child_pred = child_data[0] if child_data is not None else static_pred
             cands = candidates(child, child_pred, child_data)
             stack.append([child, occ_wo | (1 << b), child_data, cands, 0])
         result.nodes = nodes
+        if cut:
+            return finish("depth", f"every state with {max_depth} moves done reached")
         return finish("exhausted", "search space exhausted")
 
 
 class _Timeout(Exception):
     pass
+
+
+class _SuffixLayers:
+    """Rule 7: every set of discs that can make the last ``k`` moves, ``k = 2, 4, ...``.
+
+    A backward search from the goals limited to ``k`` moves is stepped alongside the forward
+    search (one expansion per forward step).  When it finishes, its alive states of depth
+    ``k`` become the layer used by :meth:`dead`, and the next one (``k + 2``) starts; a layer
+    larger than ``search.max_layer`` stops the deepening.  A bounded search that cut no state
+    off decides the problem itself (:meth:`step` returns its result).
+    """
+
+    def __init__(
+        self, search: MonotoneSearch, cur: tuple[int, ...], deadline: Deadline, movers: int
+    ) -> None:
+        self.s = search
+        self.cur = cur
+        self.deadline = deadline
+        self.movers = movers
+        self.k = 0  # depth of the installed layer (0: none yet)
+        self.layer: list[int] = []
+        self.alive: dict[int, int] = {0: 0}
+        self.nodes = 0  # backward expansions spent
+        self.pruned = 0  # forward states found dead
+        self._gen: Iterator[Any] | None = None
+        self._next_alive: dict[int, int] = {}
+        self._start(2)
+
+    def _start(self, k: int) -> None:
+        if k > self.movers.bit_count():
+            self._gen = None
+            return
+        self._next_k = k
+        self._next_alive = {}
+        self._gen = self.s._directed(
+            self.s.goals, self.cur, {}, self.deadline, True, max_depth=k, alive=self._next_alive
+        )
+        self._res: SearchResult | None = None
+
+    def step(self) -> SearchResult | None:
+        """One backward expansion; the backward result when it decides the problem."""
+        if self._gen is None:
+            return None
+        try:
+            out = next(self._gen)
+        except StopIteration as stop:
+            res: SearchResult = stop.value
+            self._gen = None
+            self.nodes += res.nodes
+            if res.status != "depth":  # solved, exhausted with nothing cut off, or timeout
+                return res
+            k = self._next_k
+            self.k, self.alive = k, self._next_alive
+            self.layer = [u for u, d in self.alive.items() if d == k]
+            if len(self.layer) <= self.s.max_layer:
+                self._start(k + 2)
+            return None
+        if isinstance(out, tuple):  # the first yield: (result, finish)
+            self._res = out[0]
+        return None
+
+    def dead(self, state: int) -> bool:
+        """No set of discs that can make the last moves is still to move in ``state``."""
+        if not self.k:
+            return False
+        undone = self.movers & ~state
+        if undone.bit_count() <= self.k:
+            if undone in self.alive:
+                return False
+        else:
+            for u in self.layer:
+                if not u & state:
+                    return False
+        self.pruned += 1
+        return True
+
+    def stats(self) -> dict[str, int]:
+        """Depth and size of the installed layer, backward expansions, forward states pruned."""
+        running = self._res.nodes if self._gen is not None and self._res is not None else 0
+        return {
+            "suffix_depth": self.k,
+            "suffix_layer": len(self.layer),
+            "suffix_nodes": self.nodes + running,
+            "suffix_pruned": self.pruned,
+        }
 
 
 class _Dead(Exception):
