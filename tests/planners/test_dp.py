@@ -326,30 +326,33 @@ def sparse_graph(rng: np.random.Generator, n: int) -> OptionGraph:
     return OptionGraph(cover, options)
 
 
-def test_suffix_layers_only_prune_dead_states() -> None:
-    # rule 7 on its own: every reachable state it calls dead has no plan (exact oracle)
+@pytest.mark.parametrize("backward", [False, True])
+def test_suffix_layers_only_prune_dead_states(backward: bool) -> None:
+    # rule 7 on its own: every reachable state it calls dead has no plan (exact oracle);
+    # backward: the prefix layers filtering the search from the goals to the starts
     pruned = 0
     for seed in range(40):
         rng = np.random.default_rng(3000 + seed)
         n = int(rng.integers(5, 9))
         graph = sparse_graph(rng, n)
-        goals = list(range(n, 2 * n))
+        starts, goals = list(range(n)), list(range(n, 2 * n))
+        if backward:
+            starts, goals = goals, starts
         search = MonotoneSearch(graph, goals)
         search.max_layer = int(rng.integers(1, 60))  # stop deepening at various depths
-        layers = _SuffixLayers(search, tuple(range(n)), Deadline.never(), (1 << n) - 1)
+        layers = _SuffixLayers(search, starts, goals, Deadline.never(), (1 << n) - 1)
         decided = None
         while layers._gen is not None and decided is None:
             decided = layers.step()
-        if decided is not None:  # the bounded search was the whole backward search
-            assert decided.status == (
-                "solved" if oracle(graph, list(range(n)), {}, goals) else "exhausted"
-            )
+        truth = oracle(graph, starts, {}, goals)
+        if decided is not None:  # the bounded search was the whole search the other way
+            assert decided.status == ("solved" if truth else "exhausted")
             continue
-        reached = MonotoneSearch(graph, goals, pruning=False).search()
+        reached = MonotoneSearch(graph, goals, pruning=False).search(starts)
         for state in reached.states():
             if layers.dead(state):
                 pruned += 1
-                arrangement = [goals[o] if (state >> o) & 1 else o for o in range(n)]
+                arrangement = [goals[o] if (state >> o) & 1 else starts[o] for o in range(n)]
                 assert not oracle(graph, arrangement, {}, goals), (seed, state)
     assert pruned > 0  # the rule was exercised
 

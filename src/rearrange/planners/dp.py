@@ -25,7 +25,8 @@ bidirectional=None)``
     ``reached()`` yields every accessible arrangement the
     search reached, each with the moves that reach it from ``current`` (partial solutions for
     the informed search); ``stats`` holds query and cache counters (with rule 7 also
-    ``suffix_depth``, ``suffix_layer``, ``suffix_nodes`` and ``suffix_pruned``).
+    ``suffix_depth``, ``suffix_layer``, ``suffix_nodes``, ``suffix_pruned`` and the same four
+    ``prefix_*`` counters).
 
 States and moves
 ----------------
@@ -114,8 +115,10 @@ can never hold them at the same time, so their intervals are disjoint in every p
    decides the problem as in rule 5.
    Instances whose infeasibility only shows in the last few moves (a few discs that can only
    move late, blocked by the goals of discs the forward search keeps placing in every order)
-   no longer make the forward search enumerate those orders (``search.suffix_layers = False``
-   turns the rule off).
+   no longer make the forward search enumerate those orders.  The same rule with the
+   directions swapped (*prefix layers*: the sets that can make the first ``k`` moves, from
+   bounded forward searches) prunes the backward search of rule 5 once it runs
+   (``search.suffix_layers = False`` turns both off).
 Routes are handled by the same interval reasoning, so all rules stay valid with routed discs.
 ``pruning=False`` is the paper's plain algorithm: objects tried in index order, the path
 dictionary only.  Note that with pruning the reached set omits arrangements that violate a
@@ -393,12 +396,11 @@ class MonotoneSearch:
         for o in range(n):
             if cur[o] != self.goals[o]:
                 movers |= 1 << o
-        # rule 7: the sets of discs that can make the last k moves, enumerated alongside
-        suffix = (
-            _SuffixLayers(self, cur, deadline, movers)
-            if prune and meet and bidir and budget < 0 and self.suffix_layers
-            else None
-        )
+        # rule 7: the sets of discs that can make the last (first) k moves, enumerated alongside
+        suffix = prefix = None
+        if prune and meet and bidir and budget < 0 and self.suffix_layers:
+            suffix = _SuffixLayers(self, cur, self.goals, deadline, movers, "suffix")
+            prefix = _SuffixLayers(self, self.goals, cur, deadline, movers, "prefix")
         fwd = self._directed(
             cur, self.goals, routes, deadline, prune, dead=None if suffix is None else suffix.dead
         )
@@ -408,12 +410,13 @@ class MonotoneSearch:
             return stop.value
         bwd = None
         b_res: SearchResult | None = None
-        info = suffix
+        infos = [x for x in (suffix, prefix) if x is not None]
 
         def out(r: SearchResult) -> SearchResult:
-            if info is not None:
-                r.stats.update(info.stats())
-                r.nodes += r.stats["suffix_nodes"]
+            for x in infos:
+                stats = x.stats()
+                r.stats.update(stats)
+                r.nodes += stats[f"{x.name}_nodes"]
             return r
 
         while True:
@@ -439,9 +442,23 @@ class MonotoneSearch:
                     if done is not None:
                         return out(done)
                     suffix = None  # timed out: the forward search reports it
+            if prefix is not None and bwd is not None:
+                decided = prefix.step()
+                if decided is not None:
+                    if decided.status in ("solved", "exhausted"):  # a whole forward search
+                        decided.stats["direction"] = "forward"
+                        return out(decided)
+                    prefix = None
             if bidir and bwd is None and res.nodes >= warmup:
                 back_routes = {o: tuple(reversed(tuple(v))) for o, v in routes.items()}
-                bwd = self._directed(self.goals, cur, back_routes, deadline, prune)
+                bwd = self._directed(
+                    self.goals,
+                    cur,
+                    back_routes,
+                    deadline,
+                    prune,
+                    dead=None if prefix is None else prefix.dead,
+                )
                 try:
                     b_res, _ = next(bwd)
                 except StopIteration as stop:
@@ -714,18 +731,28 @@ class _Timeout(Exception):
 class _SuffixLayers:
     """Rule 7: every set of discs that can make the last ``k`` moves, ``k = 2, 4, ...``.
 
-    A backward search from the goals limited to ``k`` moves is stepped alongside the forward
-    search (one expansion per forward step).  When it finishes, its alive states of depth
-    ``k`` become the layer used by :meth:`dead`, and the next one (``k + 2``) starts; a layer
-    larger than ``search.max_layer`` stops the deepening.  A bounded search that cut no state
-    off decides the problem itself (:meth:`step` returns its result).
+    For the search from ``start`` to ``end``: a search from ``end`` back towards ``start``
+    limited to ``k`` moves is stepped alongside (one expansion per step).  When it finishes,
+    its alive states of depth ``k`` become the layer used by :meth:`dead`, and the next one
+    (``k + 2``) starts; a layer larger than ``search.max_layer`` stops the deepening.  A
+    bounded search that cut no state off decides the problem itself (:meth:`step` returns
+    it).  ``name`` prefixes the statistics: ``"suffix"`` filters the forward search (last
+    moves), ``"prefix"`` the backward one (the first moves of a plan are its last backward).
     """
 
     def __init__(
-        self, search: MonotoneSearch, cur: tuple[int, ...], deadline: Deadline, movers: int
+        self,
+        search: MonotoneSearch,
+        start: Sequence[int],
+        end: Sequence[int],
+        deadline: Deadline,
+        movers: int,
+        name: str = "suffix",
     ) -> None:
         self.s = search
-        self.cur = cur
+        self.start = tuple(start)
+        self.end = tuple(end)
+        self.name = name
         self.deadline = deadline
         self.movers = movers
         self.k = 0  # depth of the installed layer (0: none yet)
@@ -744,7 +771,7 @@ class _SuffixLayers:
         self._next_k = k
         self._next_alive = {}
         self._gen = self.s._directed(
-            self.s.goals, self.cur, {}, self.deadline, True, max_depth=k, alive=self._next_alive
+            self.end, self.start, {}, self.deadline, True, max_depth=k, alive=self._next_alive
         )
         self._res: SearchResult | None = None
 
@@ -786,13 +813,13 @@ class _SuffixLayers:
         return True
 
     def stats(self) -> dict[str, int]:
-        """Depth and size of the installed layer, backward expansions, forward states pruned."""
+        """Depth and size of the installed layer, expansions spent, states pruned."""
         running = self._res.nodes if self._gen is not None and self._res is not None else 0
         return {
-            "suffix_depth": self.k,
-            "suffix_layer": len(self.layer),
-            "suffix_nodes": self.nodes + running,
-            "suffix_pruned": self.pruned,
+            f"{self.name}_depth": self.k,
+            f"{self.name}_layer": len(self.layer),
+            f"{self.name}_nodes": self.nodes + running,
+            f"{self.name}_pruned": self.pruned,
         }
 
 
