@@ -28,6 +28,7 @@ __all__ = [
 # Planner modules register themselves on import; add new ones here.
 from rearrange.planners import (
     brute_force,  # noqa: F401
+    clearing,  # noqa: F401
     dfs_dp,  # noqa: F401
     edfs_dp,  # noqa: F401
     fmrs,  # noqa: F401

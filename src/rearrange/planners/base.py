@@ -54,6 +54,9 @@ class PlannerResult:
     moves: list[Move] | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     message: str = ""
+    #: The problem whose pose indices ``moves`` use, when the planner added poses of its own
+    #: (buffers chosen during the search); ``None``: the problem the planner was given.
+    problem: Problem | None = None
 
 
 @dataclass(frozen=True)

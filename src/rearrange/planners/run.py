@@ -121,7 +121,7 @@ def solve(
         if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
             t0 = time.perf_counter()
             try:
-                plan_moves = realize_moves(problem, result.moves, deadline)
+                plan_moves = realize_moves(result.problem or problem, result.moves, deadline)
             except DeadlineExceeded:
                 plan_moves = []
                 result = PlannerResult(
