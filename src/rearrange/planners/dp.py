@@ -146,7 +146,7 @@ from rearrange.planners.base import Move
 
 __all__ = ["MonotoneSearch", "SearchResult"]
 
-_MAX_CACHED = 4  # walks / blocking sets kept per (src, dst)
+_MAX_CACHED = 16  # walks / blocking sets kept per (src, dst)
 
 
 class _Graph(Protocol):  # the part of RegionGraph the search uses
@@ -757,6 +757,8 @@ class _SuffixLayers:
         self.movers = movers
         self.k = 0  # depth of the installed layer (0: none yet)
         self.layer: list[int] = []
+        self._holds: list[int] = []
+        self._all = 0
         self.alive: dict[int, int] = {0: 0}
         self.nodes = 0  # backward expansions spent
         self.pruned = 0  # forward states found dead
@@ -790,6 +792,14 @@ class _SuffixLayers:
             k = self._next_k
             self.k, self.alive = k, self._next_alive
             self.layer = [u for u, d in self.alive.items() if d == k]
+            # holds[o]: bit i set when layer set i contains disc o (a set survives a state
+            # when none of its discs is done there)
+            holds = [0] * len(self.start)
+            for i, u in enumerate(self.layer):
+                for o in bits(u):
+                    holds[o] |= 1 << i
+            self._holds = holds
+            self._all = (1 << len(self.layer)) - 1
             if len(self.layer) <= self.s.max_layer:
                 self._start(k + 2)
             return None
@@ -806,9 +816,15 @@ class _SuffixLayers:
             if undone in self.alive:
                 return False
         else:
-            for u in self.layer:
-                if not u & state:
-                    return False
+            left = self._all
+            holds = self._holds
+            done = state & self.movers
+            while done and left:
+                low = done & -done
+                done ^= low
+                left &= ~holds[low.bit_length() - 1]
+            if left:
+                return False
         self.pruned += 1
         return True
 
