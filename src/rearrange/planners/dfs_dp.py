@@ -2,8 +2,11 @@
 
 A thin planner around :class:`~rearrange.planners.dp.MonotoneSearch` started from the starts:
 ``solved`` gives one move per disc; ``infeasible`` is a proof that the region graph admits no
-monotone plan.  ``pruning = false`` runs the paper's plain algorithm (objects in index order,
-the path dictionary only), so the paper's numbers can be reproduced beside ours.
+monotone plan.  ``pruning = true`` (the default) applies the rules of
+:mod:`rearrange.planners.dp` (forced precedences, pairwise path tests, dead states, both
+directions, suffix and prefix layers), each of which keeps the search complete;
+``pruning = false`` runs the paper's plain algorithm (objects in index order, the path
+dictionary only), so the paper's numbers can be reproduced beside ours.
 """
 
 from __future__ import annotations

@@ -113,9 +113,11 @@ can never hold them at the same time, so their intervals are disjoint in every p
    layer only prunes more, and a state pruned before is dead anyway, so skipping it later
    loses nothing.  A bounded search that cut no state off is the whole backward search and
    decides the problem as in rule 5.
-   Instances whose infeasibility only shows in the last few moves (a few discs that can only
-   move late, blocked by the goals of discs the forward search keeps placing in every order)
-   no longer make the forward search enumerate those orders.  The same rule with the
+   It targets instances whose forward space is huge while only a few sets of discs can end
+   a plan: in the benchmark's n = 50, D = 0.2, seed 18 (not monotone) the forward search
+   reached more than 250 000 states in 300 s, yet only four discs can make the very last
+   move and 239 sets of six the last six; with that layer the forward search dies within a
+   few hundred expansions.  The same rule with the
    directions swapped (*prefix layers*: the sets that can make the first ``k`` moves, from
    bounded forward searches) prunes the backward search of rule 5 once it runs
    (``search.suffix_layers = False`` turns both off).
