@@ -95,3 +95,9 @@ def test_result_carries_the_problem_with_the_spots():
     assert res.problem is not None
     assert res.problem.n_poses == 2 * inst.n + res.stats["spots_used"]
     assert all(0 <= m.dst < res.problem.n_poses for m in res.moves)
+
+
+def test_without_a_time_limit_a_hopeless_instance_still_ends():
+    out = solve(corridor_swap(), planner="clearing", params={"attempts": 3}, time_limit=None)
+    assert out.plan.status == "infeasible" and out.plan.moves == []
+    assert "not a proof" in out.plan.stats["message"]

@@ -132,6 +132,7 @@ class ClearingSearch:
         goal_weight: float = 0.5,
         patience: int = 4,
         focus_tries: int = 6,
+        attempts: int = 0,
     ) -> None:
         self.instance = instance
         self.rng = rng
@@ -148,18 +149,25 @@ class ClearingSearch:
         self.goal_weight = goal_weight
         self.patience = patience
         self.focus_tries = focus_tries
+        # without a deadline a hopeless instance must still end
+        unbounded = not math.isfinite(deadline.at)
+        self.attempts = attempts or (100 if unbounded else 1 << 62)
         self.spot_xy: list[tuple[float, float]] = []  # every parking spot used, by index
         self.trace: list[tuple[int, int, int]] = []  # (blockage, discs at goal, spots) per step
         self.stats = {"steps": 0, "restarts": 0, "graphs": 0, "monotone_calls": 0}
 
     # ------------------------------------------------------------------ driver
     def run(self) -> list[_Step] | None:
-        """Moves from the starts to the goals, or ``None`` when the deadline passes first."""
-        while True:
+        """Moves from the starts to the goals, or ``None`` after :attr:`attempts` attempts.
+
+        Raises ``DeadlineExceeded`` when the deadline passes first.
+        """
+        for _ in range(self.attempts):
             steps = self._attempt()
             if steps is not None:
                 return steps
             self.stats["restarts"] += 1
+        return None
 
     def _attempt(self) -> list[_Step] | None:
         arr = _Arrangement(self.instance)
@@ -593,6 +601,7 @@ class ClearingPlanner(Planner):
         goal_weight: float = 0.5  # weight of another unfinished goal on a disc's walk
         patience: int = 4  # steps without progress before clearing one disc's walk
         focus_tries: int = 6  # discs tried then, fewest blockers first
+        attempts: int = 0  # attempts before giving up (0: until the deadline; 100 without one)
         shorten: bool = True  # merge detours afterwards (rearrange.planners.shorten)
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
@@ -605,7 +614,14 @@ def clearing_plan(
     """Run :class:`ClearingSearch`; the result carries the problem with its parking spots."""
     shorten = bool(options.pop("shorten", True))
     search = ClearingSearch(instance, rng, deadline, **options)
-    steps = search.run() or []
+    found = search.run()
+    if found is None:
+        return PlannerResult(
+            Status.INFEASIBLE,
+            stats=dict(search.stats),
+            message=f"no plan in {search.attempts} attempts (an incomplete search: not a proof)",
+        )
+    steps = found
     problem = clearing_problem(instance, search.spot_xy)
     moves = steps_to_moves(instance, steps)
     stats = {**search.stats, "spots_used": len(search.spot_xy), "transfers_found": len(moves)}
