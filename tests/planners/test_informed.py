@@ -183,7 +183,7 @@ def test_greedy_execution_follows_routes_and_add_visit_appends():
 def test_level_grace_bounds_the_search_after_a_level_plan():
     # a 2-buffer instance: the first plan comes from the level queue; what follows can only
     # prove it optimal (here it does, given the work), so a short grace returns the same plan
-    inst = generate_instance(10, 0.225, seed=0)
+    inst = generate_instance(10, 0.225, seed=11)
     short = solve(inst, planner="informed", params={"level_grace": 0.0}, time_limit=10, seed=0)
     long = solve(inst, planner="informed", params={"level_grace": 2.0}, time_limit=10, seed=0)
     for out in (short, long):

@@ -23,13 +23,18 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Which super node.** Fewest perturbations first (counting a lower bound on those still
   needed: every dependency cycle among the discs not yet perturbed needs one of them
   perturbed, see :func:`dependency_cycles`).  Among equals, the super nodes are expanded
-  *side by side*, a few choices at a time, by the *rank sum* of the choice to try next plus
-  the choices that made the node (ties: fewest cycles left, then most discs at their goals
-  after the node's greedy execution, "more similar to the goal arrangement").  Why: a
+  *side by side*, a few choices at a time, by a *rank sum*: the rank of the choice to try
+  next, plus the ranks of the choices that made the node, plus, for the node and each one
+  it descends from, the number of discs its greedy execution (every disc moved towards its
+  next route pose while it can go) leaves short of their goals: the paper's "more similar
+  to the goal arrangement" (ties: fewest cycles left, then most discs at goal).  Why: a
   2-buffer plan is a pair of choices, and a pair whose second choice ranks well under some
   other first choice used to wait until one node's every choice had been tried (18:10 and
-  20:13 at density 0.225 fell to the dive's 5-buffer plans that way).  The order changes
-  only which choice comes first; every choice of every node is still tried.  Choices whose
+  20:13 at density 0.225 fell to the dive's 5-buffer plans that way), while the discs at
+  goal alone, or the choice ranks alone, each mislead on some instances (over 27 2-buffer
+  instances at n = 18/20 the sum needs 5915 local searches, choice ranks alone 7267, the
+  node-by-node order 9255 with two 5-buffer plans).  The order changes only which choice
+  comes first; every choice of every node is still tried.  Choices whose
   lower bound is not zero are not searched (EDFS_DP would fail), only queued deeper.
 * **Which object.** Discs still short of their goals in the super node's greedy execution
   first (the perturbations so far did not let them through), ranked there; among them those
@@ -322,7 +327,8 @@ class SuperNodeSearch:
     ) -> None:
         """A super node: the start with pending perturbations ``routes`` (both queues).
 
-        ``rank`` is the sum of the ranks of the choices that made it (see :meth:`step`).
+        ``rank`` is the sum of the ranks of the choices that made it; the node's own rank adds
+        the number of discs its greedy execution leaves short of their goals (see :meth:`step`).
         """
         if len(self.node_routes) >= self.opts.max_super_nodes:
             return
@@ -332,6 +338,8 @@ class SuperNodeSearch:
         g = max(level + 1, level + lb)
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
+        # the discs its greedy execution leaves short of their goals count like choice ranks
+        rank += self.n - goals
         nid = self._new(self.start, routes, level, -1, [], rank)
         self.node_member[nid] = member  # for its choices (greedy executions cost queries)
         self.node_g[nid] = g
