@@ -368,6 +368,7 @@ def test_suffix_layers_keep_the_search_exact() -> None:
         search = MonotoneSearch(graph, goals)
         search.dive = False
         search.backward_after = 0  # start the bounded backward searches at once
+        search.layer_slowdown = 1  # and at the pace of the searches they filter
         search.max_layer = int(rng.integers(1, 200))
         res = search.search()
         assert res.status == ("solved" if truth else "exhausted"), res.reason
@@ -404,6 +405,7 @@ def test_suffix_layers_agree_with_plain_dfs_dp_on_generated_instances(
     search = MonotoneSearch(graph, goals)
     search.dive = False
     search.backward_after = 0
+    search.layer_slowdown = 1
     res = search.search(initial_arrangement(problem), deadline=Deadline.after(20))
     plain = MonotoneSearch(graph, goals, pruning=False).search(
         initial_arrangement(problem), deadline=Deadline.after(20)

@@ -109,7 +109,8 @@ can never hold them at the same time, so their intervals are disjoint in every p
    must be an alive backward state of depth ``|U|``.  Forward states failing this are dead and
    are not expanded.  The bounded searches (``k = 2, 4, ...``, each one started afresh when the
    previous one finishes, until a layer holds more than ``max_layer`` sets) are stepped along
-   the forward search after its first ``n`` expansions, one expansion per step; a deeper
+   the forward search after its first ``n`` expansions (as many expansions as it while
+   their layers prune, a quarter as many while they have pruned nothing); a deeper
    layer only prunes more, and a state pruned before is dead anyway, so skipping it later
    loses nothing.  A bounded search that cut no state off is the whole backward search and
    decides the problem as in rule 5.
@@ -260,6 +261,8 @@ class MonotoneSearch:
         self.suffix_layers = True
         #: rule 7 stops deepening once a layer holds more sets than this
         self.max_layer = 4000
+        #: rule 7's bounded searches run this many times slower while they prune nothing
+        self.layer_slowdown = 4
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -437,14 +440,14 @@ class MonotoneSearch:
             if 0 <= budget <= total:
                 return out(fin("budget", nodes=total))
             warmup = n if self.backward_after is None else self.backward_after
-            if suffix is not None and res.nodes >= warmup:
+            if suffix is not None and res.nodes >= warmup and suffix.due(res.nodes):
                 decided = suffix.step()
                 if decided is not None:
                     done = self._from_backward(res, fin, decided)
                     if done is not None:
                         return out(done)
                     suffix = None  # timed out: the forward search reports it
-            if prefix is not None and bwd is not None:
+            if prefix is not None and b_res is not None and prefix.due(b_res.nodes):
                 decided = prefix.step()
                 if decided is not None:
                     if decided.status in ("solved", "exhausted"):  # a whole forward search
@@ -734,7 +737,7 @@ class _SuffixLayers:
     """Rule 7: every set of discs that can make the last ``k`` moves, ``k = 2, 4, ...``.
 
     For the search from ``start`` to ``end``: a search from ``end`` back towards ``start``
-    limited to ``k`` moves is stepped alongside (one expansion per step).  When it finishes,
+    limited to ``k`` moves is stepped alongside (see :meth:`due`).  When it finishes,
     its alive states of depth ``k`` become the layer used by :meth:`dead`, and the next one
     (``k + 2``) starts; a layer larger than ``search.max_layer`` stops the deepening.  A
     bounded search that cut no state off decides the problem itself (:meth:`step` returns
@@ -779,8 +782,20 @@ class _SuffixLayers:
         )
         self._res: SearchResult | None = None
 
+    def spent(self) -> int:
+        """Expansions of the bounded searches so far (the running one included)."""
+        running = self._res.nodes if self._gen is not None and self._res is not None else 0
+        return self.nodes + running
+
+    def due(self, main_nodes: int) -> bool:
+        """Whether to step now: as fast as the search it filters while its layers prune
+        states there, ``layer_slowdown`` times slower while they have pruned none."""
+        if self._gen is None:
+            return False
+        return self.spent() * (1 if self.pruned else self.s.layer_slowdown) <= main_nodes
+
     def step(self) -> SearchResult | None:
-        """One backward expansion; the backward result when it decides the problem."""
+        """One bounded expansion; the bounded search's result when it decides the problem."""
         if self._gen is None:
             return None
         try:
@@ -832,11 +847,10 @@ class _SuffixLayers:
 
     def stats(self) -> dict[str, int]:
         """Depth and size of the installed layer, expansions spent, states pruned."""
-        running = self._res.nodes if self._gen is not None and self._res is not None else 0
         return {
             f"{self.name}_depth": self.k,
             f"{self.name}_layer": len(self.layer),
-            f"{self.name}_nodes": self.nodes + running,
+            f"{self.name}_nodes": self.spent(),
             f"{self.name}_pruned": self.pruned,
         }
 
