@@ -142,7 +142,7 @@ class ClearingSearch:
         self.space = instance.free_space
         self.steps_per_n = steps_per_n
         self.monotone_nodes = monotone_nodes
-        self.max_spots = spots or max(24, 2 * self.n)
+        self.max_spots = spots or max(24, self.n)
         self.refine = refine
         self.block_weight = block_weight
         self.finish_bonus = finish_bonus
@@ -594,7 +594,7 @@ class ClearingPlanner(Planner):
     class Options:
         steps_per_n: int = 6  # moves per attempt, times n, before a restart
         monotone_nodes: int = 2000  # node budget of each attempt to finish monotonically
-        spots: int = 0  # parking spots per step (0: max(24, 2n))
+        spots: int = 0  # parking spots per step (0: max(24, n))
         refine: int = 8  # parking moves whose own walk is recomputed per step
         block_weight: float = 1.0  # weight of one blocker in the potential
         finish_bonus: float = 1.0  # extra reward of a disc reaching its goal

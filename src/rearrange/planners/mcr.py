@@ -43,27 +43,32 @@ def min_constraint_walk(
     labels, neighbors = graph.labels, graph.neighbors
     sources = _end_faces(graph, src, counted | forbidden)
     targets = set(_end_faces(graph, dst, counted | forbidden))
-    best: dict[int, tuple[int, int]] = {}
-    sets: dict[int, int] = {}
-    parent: dict[int, int] = {}
+    n_faces = len(labels)
+    scale = n_faces + 1  # key = cost * scale + hops: fewer constraints, then fewer faces
+    unseen = 1 << 62
+    best = [unseen] * n_faces
+    sets = [0] * n_faces
+    parent = [-1] * n_faces
+    done = bytearray(n_faces)
     heap = []
     for fs in sources:
         if labels[fs] & forbidden:
             continue
         start_set = labels[fs] & counted
-        if fs not in best or (start_set.bit_count(), 0) < best[fs]:
-            best[fs] = (start_set.bit_count(), 0)
+        key = start_set.bit_count() * scale
+        if key < best[fs]:
+            best[fs] = key
             sets[fs] = start_set
             parent[fs] = -1
-            heap.append((start_set.bit_count(), 0, fs))
+            heap.append((key, fs))
     heapq.heapify(heap)
-    done: set[int] = set()
+    pop, push = heapq.heappop, heapq.heappush
     pops = 0
     while heap:
-        _, hops, f = heapq.heappop(heap)
-        if f in done:
+        key, f = pop(heap)
+        if done[f]:
             continue
-        done.add(f)
+        done[f] = 1
         pops += 1
         if deadline is not None and not pops % 256:
             deadline.check()
@@ -77,16 +82,20 @@ def min_constraint_walk(
             walk.reverse()
             return tuple(walk), touched
         here = sets[f]
+        hops = key % scale + 1
         for g in neighbors[f]:
-            if g in done or labels[g] & forbidden:
+            if done[g]:
                 continue
-            s = here | (labels[g] & counted)
-            key = (s.bit_count(), hops + 1)
-            if g not in best or key < best[g]:
-                best[g] = key
+            lab = labels[g]
+            if lab & forbidden:
+                continue
+            s = here | (lab & counted)
+            k = s.bit_count() * scale + hops
+            if k < best[g]:
+                best[g] = k
                 sets[g] = s
                 parent[g] = f
-                heapq.heappush(heap, (key[0], key[1], g))
+                push(heap, (k, g))
     return None
 
 
