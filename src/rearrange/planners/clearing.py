@@ -123,7 +123,7 @@ class ClearingSearch:
         rng: np.random.Generator,
         deadline: Deadline,
         *,
-        steps_per_n: int = 6,
+        steps_per_n: int = 10,
         monotone_nodes: int = 2000,
         spots: int = 0,
         refine: int = 8,
@@ -592,7 +592,7 @@ class ClearingPlanner(Planner):
 
     @dataclass
     class Options:
-        steps_per_n: int = 6  # moves per attempt, times n, before a restart
+        steps_per_n: int = 10  # moves per attempt, times n, before a restart
         monotone_nodes: int = 2000  # node budget of each attempt to finish monotonically
         spots: int = 0  # parking spots per step (0: max(24, n))
         refine: int = 8  # parking moves whose own walk is recomputed per step
