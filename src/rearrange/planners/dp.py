@@ -150,6 +150,7 @@ from rearrange.planners.base import Move
 __all__ = ["MonotoneSearch", "SearchResult"]
 
 _MAX_CACHED = 16  # walks / blocking sets kept per (src, dst)
+_MAX_ROOTS = 8  # root analyses kept per MonotoneSearch
 
 
 class _Graph(Protocol):  # the part of RegionGraph the search uses
@@ -279,6 +280,7 @@ class MonotoneSearch:
         self._ok: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
         self._fail: dict[int, list[int]] = {}
         self._ok_pair: dict[int, tuple[int, tuple[int, ...] | None]] = {}
+        self._roots: dict[tuple[tuple[int, ...], ...], tuple[Any, ...]] = {}
         self.queries = 0
         self.path_hits = 0
         self.block_hits = 0
@@ -623,13 +625,28 @@ class MonotoneSearch:
         node_data: tuple[list[int], list[int], list[int], list[int]] | None = None
         if prune:
             prop = _Propagator(self, route_of, event_ids, src, dst, pred, deadline)
-            try:
-                node_data = prop.root(root)
-            except _Dead as err:
-                return finish("exhausted", str(err))
-            except _Timeout:
-                return finish("timeout")
-            order = prop.move_order(order, node_data)
+            # the root analysis depends on the routes alone: the searches of rule 7 and the
+            # backward search of rule 5 share it (a few entries kept, oldest dropped first)
+            key = tuple(route_of)
+            cached = self._roots.get(key)
+            if cached is None:
+                try:
+                    node_data = prop.root(root)
+                except _Dead as err:
+                    cached = (str(err), None, 0, [], [])
+                except _Timeout:
+                    return finish("timeout")
+                else:
+                    order = prop.move_order(order, node_data)
+                    cached = ("", node_data, prop.last_ok, list(prop.root_touched), order)
+                self._roots[key] = cached
+                while len(self._roots) > _MAX_ROOTS:
+                    del self._roots[next(iter(self._roots))]
+            reason, node_data, prop.last_ok, touched, order = cached
+            if node_data is None:
+                return finish("exhausted", reason)
+            prop.root_touched = list(touched)
+            order = list(order)
 
         # ---- the DFS
         dynamic_order = prune
