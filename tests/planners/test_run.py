@@ -116,7 +116,7 @@ def test_planner_returning_timeout_keeps_a_valid_partial_plan(
     ("planner", "params"), [("mrs", {}), ("dfs_dp", {}), ("dfs_dp", {"pruning": False})]
 )
 def test_time_limit_holds_during_planning(planner: str, params: dict) -> None:
-    inst = generate_instance(50, 0.2, seed=18)  # hard: none of them decides it in a second
+    inst = generate_instance(100, 0.2, seed=17)  # hard: none of them decides it in a second
     limit = 0.5
     t0 = time.perf_counter()
     out = solve(inst, planner=planner, params=params, time_limit=limit)
