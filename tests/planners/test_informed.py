@@ -71,7 +71,10 @@ def test_random_instances_give_checked_plans(n, density):
         if out.plan.status == "solved":
             solved += 1
             assert out.report.valid and out.report.solved
-            assert out.report.transfers == inst.n + out.report.buffers_used
+            if out.plan.stats.get("handed_over"):  # clearing may park a disc twice
+                assert out.report.transfers >= inst.n + out.report.buffers_used
+            else:
+                assert out.report.transfers == inst.n + out.report.buffers_used
     assert solved >= 1
 
 
@@ -219,3 +222,15 @@ def test_routes_dive_shares_the_level_queues_steps():
     out = solve(inst, planner="informed", params=params, time_limit=10, seed=0)
     assert out.plan.status == "solved" and out.report.valid and out.report.solved
     assert out.report.buffers_used == 2
+
+
+def test_dense_instances_are_handed_over_to_clearing_and_solved():
+    """At density 0.3 the sampled buffers do not suffice; after a quarter of the limit the
+    clearing planner takes over, and its plan goes through the checker like any other."""
+    inst = generate_instance(20, 0.3, seed=1)
+    out = solve(inst, planner="informed", time_limit=20, seed=0)
+    assert out.plan.status == "solved", out.plan.stats.get("message")
+    assert out.plan.stats["handed_over"] == "clearing"
+    assert out.report.valid and out.report.solved
+    off = solve(inst, planner="informed", params={"clearing_after": 0.0}, time_limit=2, seed=0)
+    assert "handed_over" not in off.plan.stats

@@ -62,7 +62,14 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Many buffers.** Instances needing many buffers are served by an RRT-like dive over
   concrete arrangements that shares the time once ``dive_after`` local searches are done
   (see :class:`SuperNodeSearch`).  ``infeasible`` is reported only when every super node up
-  to ``max_perturbations`` has been expanded with every choice and the dive is off.
+  to ``max_perturbations`` has been expanded with every choice, the dive is off and the
+  hand-over below is off.
+* **Dense instances.** When the candidate buffers do not suffice (at density 0.3 most discs
+  cannot move at the start and few sampled buffers are where a disc must make room), the
+  search hands over to :mod:`~rearrange.planners.clearing`, which chooses parking spots
+  anywhere in free space as it goes: after ``clearing_after`` (0.25) of the time limit
+  without a plan, or when the super nodes are exhausted (always, without a time limit).
+  Its plans use many more buffers, so the informed search keeps the first share of the time.
 
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
 so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` the search goes on
@@ -76,6 +83,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -85,6 +93,7 @@ from rearrange.bits import bits
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.buffers import BufferTable, rank_objects
+from rearrange.planners.clearing import clearing_plan
 from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
 
 if TYPE_CHECKING:
@@ -225,6 +234,7 @@ class InformedOptions:
     max_perturbations: int = 32
     max_super_nodes: int = 100_000
     pruning: bool = True
+    clearing_after: float = 0.25  # share of the time limit before clearing takes over (0: never)
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
@@ -622,6 +632,9 @@ class Informed(Planner):
             inner = Deadline(
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
+            if opts.clearing_after > 0:
+                share = time.perf_counter() + opts.clearing_after * deadline.remaining()
+                inner = Deadline(min(inner.at, share), deadline.started)
         timed_out = False
         try:
             exhausted = engine.run(inner)
@@ -634,6 +647,17 @@ class Informed(Planner):
             "dive_tree_nodes": len(engine.grower.tree) if hasattr(engine, "grower") else 0,
             "exhausted": exhausted,
         }
+        if engine.best is None and opts.clearing_after > 0 and not deadline.expired():
+            del engine, search  # their caches are not needed any more
+            t0 = time.perf_counter()
+            res = clearing_plan(problem.instance, deadline, rng)
+            res.stats = {
+                **stats,
+                **res.stats,
+                "handed_over": "clearing",
+                "clearing_seconds": time.perf_counter() - t0,
+            }
+            return res
         if engine.best is None:
             if timed_out:
                 return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
