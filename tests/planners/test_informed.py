@@ -225,7 +225,7 @@ def test_routes_dive_shares_the_level_queues_steps():
 
 
 def test_dense_instances_are_handed_over_to_clearing_and_solved():
-    """At density 0.3 the sampled buffers do not suffice; after a quarter of the limit the
+    """At density 0.3 the sampled buffers do not suffice; after 40 % of the limit the
     clearing planner takes over, and its plan goes through the checker like any other."""
     inst = generate_instance(20, 0.3, seed=1)
     out = solve(inst, planner="informed", time_limit=20, seed=0)

@@ -67,7 +67,7 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Dense instances.** When the candidate buffers do not suffice (at density 0.3 most discs
   cannot move at the start and few sampled buffers are where a disc must make room), the
   search hands over to :mod:`~rearrange.planners.clearing`, which chooses parking spots
-  anywhere in free space as it goes: after ``clearing_after`` (0.25) of the time limit
+  anywhere in free space as it goes: after ``clearing_after`` (0.4) of the time limit
   without a plan, or when the super nodes are exhausted (always, without a time limit).
   Its plans use many more buffers, so the informed search keeps the first share of the time.
 
@@ -234,7 +234,7 @@ class InformedOptions:
     max_perturbations: int = 32
     max_super_nodes: int = 100_000
     pruning: bool = True
-    clearing_after: float = 0.25  # share of the time limit before clearing takes over (0: never)
+    clearing_after: float = 0.4  # share of the time limit before clearing takes over (0: never)
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
