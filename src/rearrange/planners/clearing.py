@@ -88,6 +88,23 @@ class _Previous:
     freed: int
 
 
+@dataclass
+class ClearingOptions:
+    """The parameters of :class:`ClearingSearch` (and of the ``clearing`` planner)."""
+
+    steps_per_n: int = 10  # moves per attempt, times n, before a restart
+    monotone_nodes: int = 2000  # node budget of each attempt to finish monotonically
+    spots: int = 0  # parking spots per step (0: max(24, n))
+    refine: int = 8  # parking moves whose own walk is recomputed per step
+    block_weight: float = 1.0  # weight of one blocker in the potential
+    finish_bonus: float = 1.0  # extra reward of a disc reaching its goal
+    goal_weight: float = 0.5  # weight of another unfinished goal on a disc's walk
+    patience: int = 4  # steps without progress before clearing one disc's walk
+    focus_tries: int = 6  # discs tried then, fewest blockers first
+    attempts: int = 0  # attempts before giving up (0: until the deadline; 100 without one)
+    shorten: bool = True  # merge detours afterwards (rearrange.planners.shorten)
+
+
 class _Arrangement:
     """Concrete centres of every disc and the place each stands on."""
 
@@ -122,36 +139,19 @@ class ClearingSearch:
         instance: Instance,
         rng: np.random.Generator,
         deadline: Deadline,
-        *,
-        steps_per_n: int = 10,
-        monotone_nodes: int = 2000,
-        spots: int = 0,
-        refine: int = 8,
-        block_weight: float = 1.0,
-        finish_bonus: float = 1.0,
-        goal_weight: float = 0.5,
-        patience: int = 4,
-        focus_tries: int = 6,
-        attempts: int = 0,
+        options: ClearingOptions | None = None,
     ) -> None:
         self.instance = instance
         self.rng = rng
         self.deadline = deadline
+        self.opts = opts = options or ClearingOptions()
         self.n = instance.n
         self.r = float(instance.radius)
         self.space = instance.free_space
-        self.steps_per_n = steps_per_n
-        self.monotone_nodes = monotone_nodes
-        self.max_spots = spots or max(24, self.n)
-        self.refine = refine
-        self.block_weight = block_weight
-        self.finish_bonus = finish_bonus
-        self.goal_weight = goal_weight
-        self.patience = patience
-        self.focus_tries = focus_tries
+        self.max_spots = opts.spots or max(24, self.n)
         # without a deadline a hopeless instance must still end
         unbounded = not math.isfinite(deadline.at)
-        self.attempts = attempts or (100 if unbounded else 1 << 62)
+        self.attempts = opts.attempts or (100 if unbounded else 1 << 62)
         self.spot_xy: list[tuple[float, float]] = []  # every parking spot used, by index
         self.trace: list[tuple[int, int, int]] = []  # (blockage, discs at goal, spots) per step
         self.stats = {"steps": 0, "restarts": 0, "graphs": 0, "monotone_calls": 0}
@@ -179,7 +179,7 @@ class ClearingSearch:
         best = (0, -math.inf)  # (discs at goal, -blockage): the progress made so far
         since_best = 0
         prev = None
-        for _ in range(self.steps_per_n * self.n):
+        for _ in range(self.opts.steps_per_n * self.n):
             self.deadline.check()
             graph, spot_places = self._graph(arr, prev)
             finish = self._finish(graph, arr, spot_places)
@@ -196,9 +196,9 @@ class ClearingSearch:
             else:
                 since_best += 1
             move = None
-            if focus is None and since_best >= self.patience:
+            if focus is None and since_best >= self.opts.patience:
                 since_best = 0
-                for j in self._focus_order(blk)[: self.focus_tries]:
+                for j in self._focus_order(blk)[: self.opts.focus_tries]:
                     move = self._focus_move(graph, arr, spot_places, blk, j, set())
                     if move is not None:
                         focus, pinned = j, set()
@@ -326,7 +326,7 @@ class ClearingSearch:
         current = [n + i if arr.at_goal(i) else i for i in range(n)]
         search = MonotoneSearch(graph, [n + i for i in range(n)])
         self.stats["monotone_calls"] += 1
-        res = search.search(current, deadline=self.deadline, max_nodes=self.monotone_nodes)
+        res = search.search(current, deadline=self.deadline, max_nodes=self.opts.monotone_nodes)
         if res.status == "timeout":
             self.deadline.check()
         if not res.solved:
@@ -347,7 +347,7 @@ class ClearingSearch:
         occupied = (1 << n) - 1
         unfinished = [j for j in range(n) if not arr.at_goal(j)]
         goals = sum(1 << (n + j) for j in unfinished)
-        out = _Blockage(occupied, goals, self.block_weight, self.goal_weight)
+        out = _Blockage(occupied, goals, self.opts.block_weight, self.opts.goal_weight)
         for j in unfinished:
             counted = (occupied | goals) & ~(1 << j) & ~(1 << (n + j))
             found = min_constraint_walk(graph, j, n + j, counted, deadline=self.deadline)
@@ -387,7 +387,7 @@ class ClearingSearch:
                 rough.append((blk.others_change(k, c) + own + noise, k, c))
         rough.sort()
         out = []
-        for score, k, c in rough[: self.refine]:
+        for score, k, c in rough[: self.opts.refine]:
             goals = blk.goals | (1 << (n + k))
             counted = (blk.occupied | goals) & ~(1 << k) & ~(1 << (n + k))
             found = min_constraint_walk(graph, c, n + k, counted, deadline=self.deadline)
@@ -412,7 +412,9 @@ class ClearingSearch:
             if blk.blocked(j) == 0 and graph.query(j, n + j, blk.occupied & ~(1 << j)).ok:
                 gain = blk.others_change(j, n + j)
                 # A goal on another disc's walk is taken last: that disc should pass first.
-                score = gain - blk.cost(j) - 1.0 - self.finish_bonus if gain <= 0 else 10.0 + gain
+                score = (
+                    gain - blk.cost(j) - 1.0 - self.opts.finish_bonus if gain <= 0 else 10.0 + gain
+                )
                 options.append((score + 0.1 * self.rng.random(), j, n + j))
         movers = set()
         for j in blk.touched:
@@ -471,7 +473,7 @@ class ClearingSearch:
             dest = n + x
         else:
             found, dest = None, -1
-            for c in list(bits(targets))[: self.refine]:
+            for c in list(bits(targets))[: self.opts.refine]:
                 w = min_constraint_walk(graph, x, c, counted, forbidden, deadline=self.deadline)
                 if w is not None and (
                     found is None or (w[1] & others).bit_count() < (found[1] & others).bit_count()
@@ -587,33 +589,23 @@ class ClearingPlanner(Planner):
         monotone_only=False,
         complete=False,
         optimal=False,
-        notes="never claims infeasible; buffers are chosen during the search, not sampled",
+        notes="buffers chosen during the search, not sampled; its infeasible is no proof",
     )
 
-    @dataclass
-    class Options:
-        steps_per_n: int = 10  # moves per attempt, times n, before a restart
-        monotone_nodes: int = 2000  # node budget of each attempt to finish monotonically
-        spots: int = 0  # parking spots per step (0: max(24, n))
-        refine: int = 8  # parking moves whose own walk is recomputed per step
-        block_weight: float = 1.0  # weight of one blocker in the potential
-        finish_bonus: float = 1.0  # extra reward of a disc reaching its goal
-        goal_weight: float = 0.5  # weight of another unfinished goal on a disc's walk
-        patience: int = 4  # steps without progress before clearing one disc's walk
-        focus_tries: int = 6  # discs tried then, fewest blockers first
-        attempts: int = 0  # attempts before giving up (0: until the deadline; 100 without one)
-        shorten: bool = True  # merge detours afterwards (rearrange.planners.shorten)
+    Options = ClearingOptions
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
-        return clearing_plan(problem.instance, deadline, rng, **vars(self.options))
+        return clearing_plan(problem.instance, deadline, rng, self.options)
 
 
 def clearing_plan(
-    instance: Instance, deadline: Deadline, rng: np.random.Generator, **options: int
+    instance: Instance,
+    deadline: Deadline,
+    rng: np.random.Generator,
+    options: ClearingOptions | None = None,
 ) -> PlannerResult:
     """Run :class:`ClearingSearch`; the result carries the problem with its parking spots."""
-    shorten = bool(options.pop("shorten", True))
-    search = ClearingSearch(instance, rng, deadline, **options)
+    search = ClearingSearch(instance, rng, deadline, options)
     found = search.run()
     if found is None:
         return PlannerResult(
@@ -625,7 +617,7 @@ def clearing_plan(
     problem = clearing_problem(instance, search.spot_xy)
     moves = steps_to_moves(instance, steps)
     stats = {**search.stats, "spots_used": len(search.spot_xy), "transfers_found": len(moves)}
-    if shorten and moves:
+    if search.opts.shorten and moves:
         # at most a third of the time left: the paths and the checker come after
         budget = Deadline(min(deadline.at, time.perf_counter() + deadline.remaining() / 3))
         t0 = time.perf_counter()
