@@ -109,8 +109,8 @@ can never hold them at the same time, so their intervals are disjoint in every p
    must be an alive backward state of depth ``|U|``.  Forward states failing this are dead and
    are not expanded.  The bounded searches (``k = 2, 4, ...``, each one started afresh when the
    previous one finishes, until a layer holds more than ``max_layer`` sets) are stepped along
-   the forward search after its first ``n`` expansions (as many expansions as it while
-   their layers prune, a quarter as many while they have pruned nothing); a deeper
+   the forward search after its first ``n`` expansions (half as many expansions as it
+   once their layers have pruned states, an eighth before); a deeper
    layer only prunes more, and a state pruned before is dead anyway, so skipping it later
    loses nothing.  A bounded search that cut no state off is the whole backward search and
    decides the problem as in rule 5.
@@ -262,8 +262,9 @@ class MonotoneSearch:
         self.suffix_layers = True
         #: rule 7 stops deepening once a layer holds more sets than this
         self.max_layer = 4000
-        #: rule 7's bounded searches run this many times slower while they prune nothing
-        self.layer_slowdown = 4
+        #: rule 7's bounded searches spend at most 1 / layer_slowdown of the expansions of the
+        #: search they filter while their layers have pruned nothing, 4 / layer_slowdown after
+        self.layer_slowdown = 8
         n_poses = int(graph.n_poses)
         self._np = n_poses
         cover = []
@@ -423,7 +424,7 @@ class MonotoneSearch:
             for x in infos:
                 stats = x.stats()
                 r.stats.update(stats)
-                r.nodes += stats[f"{x.name}_nodes"]
+                r.nodes += stats[f"{x.name}_nodes"] - x.decided_nodes  # not counted twice
             return r
 
         while True:
@@ -784,6 +785,7 @@ class _SuffixLayers:
         self.alive: dict[int, int] = {0: 0}
         self.nodes = 0  # backward expansions spent
         self.pruned = 0  # forward states found dead
+        self.decided_nodes = 0  # expansions of the bounded search that decided the problem
         self._gen: Iterator[Any] | None = None
         self._next_alive: dict[int, int] = {}
         self._start(2)
@@ -805,11 +807,11 @@ class _SuffixLayers:
         return self.nodes + running
 
     def due(self, main_nodes: int) -> bool:
-        """Whether to step now: as fast as the search it filters while its layers prune
-        states there, ``layer_slowdown`` times slower while they have pruned none."""
+        """Whether to step now: at ``4 / layer_slowdown`` of the pace of the search it filters
+        once its layers have pruned states there, ``1 / layer_slowdown`` before."""
         if self._gen is None:
             return False
-        return self.spent() * (1 if self.pruned else self.s.layer_slowdown) <= main_nodes
+        return self.spent() * self.s.layer_slowdown // (4 if self.pruned else 1) <= main_nodes
 
     def step(self) -> SearchResult | None:
         """One bounded expansion; the bounded search's result when it decides the problem."""
@@ -822,6 +824,7 @@ class _SuffixLayers:
             self._gen = None
             self.nodes += res.nodes
             if res.status != "depth":  # solved, exhausted with nothing cut off, or timeout
+                self.decided_nodes = res.nodes  # already in the result's own count
                 return res
             k = self._next_k
             self.k, self.alive = k, self._next_alive
