@@ -149,7 +149,7 @@ from rearrange.planners.base import Move
 
 __all__ = ["MonotoneSearch", "SearchResult"]
 
-_MAX_CACHED = 16  # walks / blocking sets kept per (src, dst)
+_MAX_CACHED = 4  # walks / blocking sets kept per (src, dst), by default
 _MAX_ROOTS = 8  # root analyses kept per MonotoneSearch
 
 
@@ -256,6 +256,9 @@ class MonotoneSearch:
         self.bidirectional = pruning if bidirectional is None else bidirectional
         #: forward expansions before the backward search starts (``None``: ``n``)
         self.backward_after: int | None = None
+        #: walks / blocking sets kept per pose pair (the dfs_dp planner keeps 16: fewer graph
+        #: queries on big instances; the many small routed searches prefer short lists)
+        self.max_cached = _MAX_CACHED
         #: with pruning, first try a plain dive of ``n`` expansions (rule 6)
         self.dive = True
         #: with pruning, both directions and no routes: enumerate the last moves (rule 7)
@@ -330,12 +333,12 @@ class MonotoneSearch:
                 self._ok[key] = [hit]
             else:
                 oks.insert(0, hit)
-                del oks[_MAX_CACHED:]
+                del oks[self.max_cached :]
             return hit
         if use_blockers:
             fails = self._fail.setdefault(key, [])
             fails.insert(0, blockers & occupied)
-            del fails[_MAX_CACHED:]
+            del fails[self.max_cached :]
         return None
 
     def clear_pair(
