@@ -67,9 +67,12 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Dense instances.** When the candidate buffers do not suffice (at density 0.3 most discs
   cannot move at the start and few sampled buffers are where a disc must make room), the
   search hands over to :mod:`~rearrange.planners.clearing`, which chooses parking spots
-  anywhere in free space as it goes: after ``clearing_after`` (0.4) of the time limit
-  without a plan, or when the super nodes are exhausted (always, without a time limit).
-  Its plans use many more buffers, so the informed search keeps the first share of the time.
+  anywhere in free space as it goes: after ``clearing_after`` (0.4) of the time limit but at
+  most ``clearing_cap`` (10) seconds without a plan, or when the super nodes are exhausted
+  (always, without a time limit).  Its plans use many more buffers, so the informed search
+  keeps the first share of the time: enough for every 1- and 2-buffer instance of the
+  paper's experiment (at most about 4 s at n = 20 here), while a dense instance at n = 40
+  keeps the 20 to 40 s that clearing may need within a 60 s limit.
 
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
 so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` the search goes on
@@ -235,6 +238,7 @@ class InformedOptions:
     max_super_nodes: int = 100_000
     pruning: bool = True
     clearing_after: float = 0.4  # share of the time limit before clearing takes over (0: never)
+    clearing_cap: float = 10.0  # ... but at most this many seconds
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
@@ -633,8 +637,8 @@ class Informed(Planner):
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
             if opts.clearing_after > 0:
-                share = time.perf_counter() + opts.clearing_after * deadline.remaining()
-                inner = Deadline(min(inner.at, share), deadline.started)
+                wait = min(opts.clearing_after * deadline.remaining(), opts.clearing_cap)
+                inner = Deadline(min(inner.at, time.perf_counter() + wait), deadline.started)
         timed_out = False
         try:
             exhausted = engine.run(inner)
