@@ -259,6 +259,8 @@ class MonotoneSearch:
         #: walks / blocking sets kept per pose pair (the dfs_dp planner keeps 16: fewer graph
         #: queries on big instances; the many small routed searches prefer short lists)
         self.max_cached = _MAX_CACHED
+        #: walks kept per pairwise test (pose pair plus the tested pose)
+        self.max_pair_cached = 1
         #: with pruning, first try a plain dive of ``n`` expansions (rule 6)
         self.dive = True
         #: with pruning, both directions and no routes: enumerate the last moves (rule 7)
@@ -283,7 +285,7 @@ class MonotoneSearch:
         ]
         self._ok: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
         self._fail: dict[int, list[int]] = {}
-        self._ok_pair: dict[int, tuple[int, tuple[int, ...] | None]] = {}
+        self._ok_pair: dict[int, list[tuple[int, tuple[int, ...] | None]]] = {}
         self._roots: dict[tuple[tuple[int, ...], ...], tuple[Any, ...]] = {}
         self.queries = 0
         self.path_hits = 0
@@ -344,15 +346,21 @@ class MonotoneSearch:
     def clear_pair(
         self, a: int, b: int, occupied: int, p: int
     ) -> tuple[int, tuple[int, ...] | None] | None:
-        """:meth:`clear` for a pairwise test (pose ``p`` added): its own one-walk cache slot."""
+        """:meth:`clear` for a pairwise test (pose ``p`` added): its own small walk cache."""
         key = (a * self._np + b) * self._np + p
-        hit = self._ok_pair.get(key)
-        if hit is not None and not hit[0] & occupied:
-            self.path_hits += 1
-            return hit
+        hits = self._ok_pair.get(key)
+        if hits is not None:
+            for hit in hits:
+                if not hit[0] & occupied:
+                    self.path_hits += 1
+                    return hit
         hit = self.clear(a, b, occupied, remember=False)
         if hit is not None:
-            self._ok_pair[key] = hit
+            if hits is None:
+                self._ok_pair[key] = [hit]
+            else:
+                hits.insert(0, hit)
+                del hits[self.max_pair_cached :]
         return hit
 
     # ------------------------------------------------------------------ the search
@@ -941,27 +949,6 @@ class _Propagator:
         self.inq = 0
 
     # ------------------------------------------------------------------ helpers
-    def _range(self, e: int, j: int) -> tuple[int, int]:
-        """Interval indices of object ``j`` still possible when event ``e`` happens."""
-        mask = self.obj_mask[j]
-        lo = max((self.state & mask).bit_count(), (self.pred[e] & mask).bit_count())
-        hi = self.n_ev[j] - (self.succ[e] & mask).bit_count()
-        return lo, hi
-
-    def _update_cert(self, z: int, j: int) -> None:
-        if j == self.ev_obj[z] or (self.state >> z) & 1:
-            return
-        lo, hi = self._range(z, j)
-        if lo > hi:
-            raise _Dead(f"object {j} has no interval left for move {z}")
-        if lo == hi:
-            bit = 1 << self.route_of[j][lo]
-            if not self.cert[z] & bit:
-                self.cert[z] |= bit
-                if self.tmask[z] & bit and not (self.inq >> z) & 1:
-                    self.inq |= 1 << z
-                    self.queue.append(z)
-
     def add(self, x: int, y: int) -> None:
         """Event ``x`` must happen before event ``y`` (closed transitively, certs updated)."""
         state, pred, succ = self.state, self.pred, self.succ
@@ -976,26 +963,62 @@ class _Propagator:
         before = pred[x] | (1 << x)
         after = succ[y] | (1 << y)
         ev_obj = self.ev_obj
+        # _update_cert inlined (the hot loop of the propagation), same order of updates
+        obj_mask, n_ev = self.obj_mask, self.n_ev
+        cert, tmask = self.cert, self.tmask
         for z in bits(after):
             new = before & ~pred[z]
             if new:
-                pred[z] |= new
-                seen = 0
+                pz = pred[z] | new
+                pred[z] = pz
+                if (state >> z) & 1:
+                    continue
+                oz, sz = ev_obj[z], succ[z]
+                seen = 1 << oz  # a disc's own events are not obstacles to it
                 for u in bits(new & ~state):
                     j = ev_obj[u]
                     if not (seen >> j) & 1:
                         seen |= 1 << j
-                        self._update_cert(z, j)
+                        mask = obj_mask[j]
+                        lo = (state & mask).bit_count()
+                        lp = (pz & mask).bit_count()
+                        if lp > lo:
+                            lo = lp
+                        hi = n_ev[j] - (sz & mask).bit_count()
+                        if lo >= hi:
+                            self._set_cert(z, j, lo, hi, cert, tmask)
         for z in bits(before & ~state):
             new = after & ~succ[z]
             if new:
-                succ[z] |= new
-                seen = 0
+                sz = succ[z] | new
+                succ[z] = sz
+                oz, pz = ev_obj[z], pred[z]
+                seen = 1 << oz
                 for v in bits(new):
                     j = ev_obj[v]
                     if not (seen >> j) & 1:
                         seen |= 1 << j
-                        self._update_cert(z, j)
+                        mask = obj_mask[j]
+                        lo = (state & mask).bit_count()
+                        lp = (pz & mask).bit_count()
+                        if lp > lo:
+                            lo = lp
+                        hi = n_ev[j] - (sz & mask).bit_count()
+                        if lo >= hi:
+                            self._set_cert(z, j, lo, hi, cert, tmask)
+
+    def _set_cert(
+        self, z: int, j: int, lo: int, hi: int, cert: list[int], tmask: list[int]
+    ) -> None:
+        """Interval ``lo`` of ``j`` is fixed when ``z`` happens (``lo > hi``: none is left)."""
+        if lo > hi:
+            raise _Dead(f"object {j} has no interval left for move {z}")
+        bit = 1 << self.route_of[j][lo]
+        if not cert[z] & bit:
+            cert[z] |= bit
+            if tmask[z] & bit and not (self.inq >> z) & 1:
+                self.inq |= 1 << z
+                self.queue.append(z)
 
     def _precede_interval(self, o: int, k: int, j: int, m: int) -> None:
         """Interval ``k`` of object ``o`` must end before interval ``m`` of ``j`` begins."""
