@@ -80,8 +80,8 @@ def test_random_instances_give_checked_plans(n, density):
 
 def test_same_seed_same_plan():
     inst = generate_instance(10, 0.3, seed=5)
-    a = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=5, seed=7)
-    b = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=5, seed=7)
+    a = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
+    b = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
     assert a.plan.status == "solved"
     assert a.plan.status == b.plan.status
     assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
@@ -225,12 +225,17 @@ def test_routes_dive_shares_the_level_queues_steps():
 
 
 def test_dense_instances_are_handed_over_to_clearing_and_solved():
-    """At density 0.3 the sampled buffers do not suffice; after 40 % of the limit the
-    clearing planner takes over, and its plan goes through the checker like any other."""
+    """At density 0.3 the sampled buffers do not suffice; after its search budget the
+    clearing planner takes over, and its plan goes through the checker like any other.
+    The budget counts local searches, so the same seed gives the same plan."""
     inst = generate_instance(20, 0.3, seed=1)
-    out = solve(inst, planner="informed", time_limit=20, seed=0)
+    params = {"clearing_after": 200}
+    out = solve(inst, planner="informed", params=params, time_limit=40, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.plan.stats["handed_over"] == "clearing"
+    assert out.plan.stats["searches"] == 200
     assert out.report.valid and out.report.solved
-    off = solve(inst, planner="informed", params={"clearing_after": 0.0}, time_limit=2, seed=0)
+    again = solve(inst, planner="informed", params=params, time_limit=40, seed=0)
+    assert [m.model_dump() for m in again.plan.moves] == [m.model_dump() for m in out.plan.moves]
+    off = solve(inst, planner="informed", params={"clearing_after": 0}, time_limit=2, seed=0)
     assert "handed_over" not in off.plan.stats

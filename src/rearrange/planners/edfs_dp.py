@@ -71,6 +71,7 @@ class RoutedSearch:
         #: where the search starts: the starts, except discs whose start is their goal
         self.start: tuple[int, ...] = tuple(initial_arrangement(problem))
         self.searches = 0
+        self.max_searches: int | None = None
         self.nodes = 0
         self.routed_backward_after = routed_backward_after
         self.routed_dive = routed_dive
@@ -82,7 +83,10 @@ class RoutedSearch:
         deadline: Deadline,
         max_nodes: int | None = None,
     ) -> SearchResult:
-        """EDFS_DP from ``current`` with ``routes``; raises ``DeadlineExceeded`` on timeout."""
+        """EDFS_DP from ``current`` with ``routes``; raises ``DeadlineExceeded`` on timeout,
+        or once :attr:`max_searches` searches are done (a work budget, the same on any machine)."""
+        if self.max_searches is not None and self.searches >= self.max_searches:
+            raise DeadlineExceeded
         core = self.core
         if routes and any(routes.values()):
             saved = core.backward_after, core.dive

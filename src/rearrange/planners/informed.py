@@ -67,11 +67,12 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Dense instances.** When the candidate buffers do not suffice (at density 0.3 most discs
   cannot move at the start and few sampled buffers are where a disc must make room), the
   search hands over to :mod:`~rearrange.planners.clearing`, which chooses parking spots
-  anywhere in free space as it goes: after ``clearing_after`` (0.4) of the time limit but at
-  most ``clearing_cap`` (10) seconds without a plan, or when the super nodes are exhausted
-  (always, without a time limit).  Its plans use many more buffers, so the informed search
-  keeps the first share of the time: enough for every 1- and 2-buffer instance of the
-  paper's experiment (at most about 4 s at n = 20 here), while a dense instance at n = 40
+  anywhere in free space as it goes: after ``clearing_after`` (8000) local searches without
+  a plan, a work budget that gives the same answer on any machine; or, when the time limit
+  is short, after ``clearing_share`` (0.4) of it but at most ``clearing_cap`` (10) seconds;
+  or when the super nodes are exhausted.  Its plans use many more buffers, so the informed
+  search keeps the first share: enough for every 1- and 2-buffer instance of the paper's
+  experiment (the slowest, at n = 20, needs about 4 s here), while a dense instance at n = 40
   keeps the 20 to 40 s that clearing may need within a 60 s limit.
 
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
@@ -237,8 +238,9 @@ class InformedOptions:
     max_perturbations: int = 32
     max_super_nodes: int = 100_000
     pruning: bool = True
-    clearing_after: float = 0.4  # share of the time limit before clearing takes over (0: never)
-    clearing_cap: float = 10.0  # ... but at most this many seconds
+    clearing_after: int = 8000  # local searches before clearing takes over (0: never) ...
+    clearing_share: float = 0.4  # ... or this share of the time limit ...
+    clearing_cap: float = 10.0  # ... but at most this many seconds, whichever comes first
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
@@ -437,6 +439,7 @@ class SuperNodeSearch:
         """Keep a plan if it has fewer transfers than the best so far."""
         if self.best is None or len(moves) < len(self.best):
             self.best = list(moves)
+            self.search.max_searches = None  # the hand-over budget counts until a first plan
             transfers, buffers = transfers_and_buffers(moves, self.n)
             self.improvements.append(
                 {"seconds": round(elapsed, 6), "transfers": transfers, "buffers_used": buffers}
@@ -626,6 +629,8 @@ class Informed(Planner):
             return PlannerResult(
                 Status.ERROR, message=f"informed.dive must be routes, tree or off: {opts.dive!r}"
             )
+        # drawn first, so the hand-over's plan does not depend on how far the search got
+        clearing_rng = rng.spawn(1)[0]
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
@@ -637,8 +642,10 @@ class Informed(Planner):
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
             if opts.clearing_after > 0:
-                wait = min(opts.clearing_after * deadline.remaining(), opts.clearing_cap)
+                wait = min(opts.clearing_share * deadline.remaining(), opts.clearing_cap)
                 inner = Deadline(min(inner.at, time.perf_counter() + wait), deadline.started)
+        if opts.clearing_after > 0:
+            search.max_searches = opts.clearing_after
         timed_out = False
         try:
             exhausted = engine.run(inner)
@@ -654,7 +661,7 @@ class Informed(Planner):
         if engine.best is None and opts.clearing_after > 0 and not deadline.expired():
             del engine, search  # their caches are not needed any more
             t0 = time.perf_counter()
-            res = clearing_plan(problem.instance, deadline, rng)
+            res = clearing_plan(problem.instance, deadline, clearing_rng)
             res.stats = {
                 **stats,
                 **res.stats,
