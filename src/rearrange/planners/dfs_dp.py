@@ -82,5 +82,8 @@ class DfsDp(Planner):
         search = MonotoneSearch(graph, goals, pruning=self.options.pruning)
         if self.options.pruning:
             search.max_cached = 16  # fewer graph queries per state at n = 100 (about 40 %)
+            # and 4 walks per pairwise test: n = 100, D = 0.2, seed 9's backward search alone
+            # asks the graph 6 400 times instead of 33 800 (the routed searches keep 1)
+            search.max_pair_cached = 4
         res = search.search(initial_arrangement(problem), deadline=deadline)
         return search_result_to_planner_result(res)

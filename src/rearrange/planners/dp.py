@@ -683,14 +683,31 @@ class MonotoneSearch:
                 return cands
             # rule 4 along the search: fewest remaining walks through the destination
             tm = data[3]
-            rest = [(f, tm[f]) for f in bits(full & ~state)]
+            undone = full & ~state
+            # remaining walks through each pose, as a bit-sliced counter: bit p of
+            # planes[k] is bit k of the number of walks through pose p
+            planes: list[int] = []
+            for f in bits(undone):
+                carry = tm[f]
+                for k, pk in enumerate(planes):
+                    planes[k] = pk ^ carry
+                    carry &= pk
+                    if not carry:
+                        break
+                else:
+                    if carry:
+                        planes.append(carry)
+
+            def through(p: int) -> int:
+                return sum(((pk >> p) & 1) << k for k, pk in enumerate(planes))
+
             key = {}
             for e in cands:
-                b, a, mine = dst[e], src[e], own[e]
-                score = 0
-                for f, t in rest:
-                    if not (mine >> f) & 1:
-                        score += ((t >> b) & 1) - ((t >> a) & 1)
+                b, a = dst[e], src[e]
+                score = through(b) - through(a)
+                for f in bits(own[e] & undone):  # a disc's own walks do not count
+                    t = tm[f]
+                    score -= ((t >> b) & 1) - ((t >> a) & 1)
                 key[e] = (score, rank[e])
             cands.sort(key=key.__getitem__)
             return cands
