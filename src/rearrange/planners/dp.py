@@ -981,7 +981,7 @@ class _Propagator:
         after = succ[y] | (1 << y)
         ev_obj = self.ev_obj
         # _update_cert inlined (the hot loop of the propagation), same order of updates
-        obj_mask, n_ev = self.obj_mask, self.n_ev
+        obj_mask, n_ev, route_of = self.obj_mask, self.n_ev, self.route_of
         cert, tmask = self.cert, self.tmask
         for z in bits(after):
             new = before & ~pred[z]
@@ -1002,7 +1002,7 @@ class _Propagator:
                         if lp > lo:
                             lo = lp
                         hi = n_ev[j] - (sz & mask).bit_count()
-                        if lo >= hi:
+                        if lo >= hi and (lo > hi or not cert[z] >> route_of[j][lo] & 1):
                             self._set_cert(z, j, lo, hi, cert, tmask)
         for z in bits(before & ~state):
             new = after & ~succ[z]
@@ -1021,7 +1021,7 @@ class _Propagator:
                         if lp > lo:
                             lo = lp
                         hi = n_ev[j] - (sz & mask).bit_count()
-                        if lo >= hi:
+                        if lo >= hi and (lo > hi or not cert[z] >> route_of[j][lo] & 1):
                             self._set_cert(z, j, lo, hi, cert, tmask)
 
     def _set_cert(
