@@ -149,6 +149,7 @@ def test_pruned_and_plain_match_the_oracle(seed: int) -> None:
     for pruning, bidir in ((True, True), (True, False), (False, False), (False, True)):
         search = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir)
         search.dive = seed % 2 == 0  # half with the plain dive first, half the rules at once
+        search.max_pair_cached = 1 + seed % 4  # the pairwise-test cache never changes an answer
         res = search.search()
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:
@@ -213,6 +214,26 @@ def test_caches_answer_repeated_searches_without_new_queries() -> None:
     second = search.search()
     assert first.status == second.status
     assert graph.calls == calls  # every query answered from the path / blocker caches
+
+
+def test_pairwise_test_cache_keeps_several_walks() -> None:
+    # two walks from pose 0 to pose 1: one over pose 3, one over pose 4
+    graph = OptionGraph([1 << p for p in range(5)], {(0, 1): [1 << 3, 1 << 4]})
+    search = MonotoneSearch(graph, [1, 2])
+    search.max_cached = 0  # only the pairwise cache may answer
+    search.max_pair_cached = 2
+    assert search.clear_pair(0, 1, 0, 2)[0] >> 3 & 1  # first walk, over pose 3
+    assert search.clear_pair(0, 1, 1 << 3, 2)[0] >> 4 & 1  # pose 3 taken: the other walk
+    calls = graph.calls
+    assert search.clear_pair(0, 1, 1 << 4, 2)[0] >> 3 & 1  # both kept: no new query
+    assert search.clear_pair(0, 1, 1 << 3, 2)[0] >> 4 & 1
+    assert graph.calls == calls
+    search.max_pair_cached = 1
+    search.clear_pair(0, 1, 1 << 4, 3)
+    search.clear_pair(0, 1, 1 << 3, 3)  # replaces the only slot of (0, 1, 3)
+    calls = graph.calls
+    search.clear_pair(0, 1, 1 << 4, 3)
+    assert graph.calls == calls + 1
 
 
 def test_precedence_cycle_is_a_proof_without_search() -> None:
