@@ -8,8 +8,8 @@ Every planner then runs on the same instances, side by side, each run in its own
 (``rearrange.bench.run_isolated``: hard kill past the deadline), with the same seed so all get
 the same sampled candidate buffers.  Reported per set, size and planner: success rate, mean
 buffers used (solved runs), median time (unsolved runs count as the limit) and the median
-time ratio to ``informed``.  Then density 0.3 with n = 30 and 40 for ``informed`` alone
-(the goal: 95 % solved within 60 s).
+time ratio to ``informed``.  Then density 0.3 with n = 30 and 40 for ``--dense-planners``
+(default ``informed`` and ``clearing``, side by side; the goal: 95 % solved within 60 s).
 
 Goals for ``informed`` (issue 4): 100 % success, mean buffers <= 1.03 (1-buffer set) and
 <= 2.05 (2-buffer set), median time <= 1 s at n = 20, ahead of every baseline.
@@ -123,7 +123,7 @@ def main() -> None:
     ap.add_argument("--planners", default=",".join(PLANNERS))
     ap.add_argument("--dense-seeds", type=int, default=None, help="instances per dense size")
     ap.add_argument("--dense-limit", type=float, default=60.0)
-    ap.add_argument("--dense-planners", default="informed")
+    ap.add_argument("--dense-planners", default="informed,clearing")
     args = ap.parse_args()
     q = args.quick
     args.limit = args.limit or (10.0 if q else 300.0)
