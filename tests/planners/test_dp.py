@@ -150,6 +150,7 @@ def test_pruned_and_plain_match_the_oracle(seed: int) -> None:
         search = MonotoneSearch(graph, goals, pruning=pruning, bidirectional=bidir)
         search.dive = seed % 2 == 0  # half with the plain dive first, half the rules at once
         search.max_pair_cached = 1 + seed % 4  # the pairwise-test cache never changes an answer
+        search.waiting_first = seed % 3 == 0  # nor does the move order
         res = search.search()
         assert res.status == ("solved" if truth else "exhausted"), (pruning, res.reason)
         if truth:

@@ -119,7 +119,8 @@ def test_non_monotone_instance_decided_by_the_suffix_layers() -> None:
     inst = generate_instance(50, 0.2, seed=18)
     out = solve(inst, planner="dfs_dp", time_limit=30)
     assert out.plan.status == "infeasible", out.plan.stats.get("message")
-    assert out.plan.stats["suffix_pruned"] > 0
+    # rule 7 prunes in one direction or the other (prefix layers filter the backward search)
+    assert out.plan.stats["suffix_pruned"] + out.plan.stats["prefix_pruned"] > 0
 
 
 @pytest.mark.parametrize(("n", "density", "seed"), [(30, 0.2, 4), (40, 0.2, 13), (20, 0.3, 7)])

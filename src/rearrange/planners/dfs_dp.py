@@ -85,5 +85,8 @@ class DfsDp(Planner):
             # and 4 walks per pairwise test: n = 100, D = 0.2, seed 9's backward search alone
             # asks the graph 6 400 times instead of 33 800 (the routed searches keep 1)
             search.max_pair_cached = 4
+            # moves other discs wait for first (rule 4): n = 100, D = 0.2, seed 9 in 8 500
+            # states instead of 14 000
+            search.waiting_first = True
         res = search.search(initial_arrangement(problem), deadline=deadline)
         return search_result_to_planner_result(res)

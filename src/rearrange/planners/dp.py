@@ -82,8 +82,12 @@ can never hold them at the same time, so their intervals are disjoint in every p
    which every disc left is such a disc is dead.
 4. *Move order.*  Events whose goal pose lies on few other discs' walks (and whose source lies
    on many) are tried first: at the root by the walks of rule 2, in every later state by the
-   walks its propagation last used.  Order changes only which plan is found first, never whether one
-   is found.
+   walks its propagation last used, and (``search.waiting_first``, the dfs_dp planner) less
+   the number of other discs' events the precedences force after the event (a move others
+   wait for goes first: in n = 100, D = 0.2, seed 9 the
+   backward search otherwise spent most of its time moving free discs around a waiting chain
+   of four discs until they were boxed in).  Order changes only which plan is found first, never
+   whether one is found.
 5. *Both directions.*  Walks on the region graph are undirected, so a plan read backwards is a
    plan of the reversed problem (from the goals to ``current``, routes reversed).  After
    ``n`` forward expansions a backward search starts and the two take turns; whichever
@@ -259,6 +263,9 @@ class MonotoneSearch:
         #: walks / blocking sets kept per pose pair (the dfs_dp planner keeps 16: fewer graph
         #: queries on big instances; the many small routed searches prefer short lists)
         self.max_cached = _MAX_CACHED
+        #: rule 4 also puts first the moves that many other discs' events must wait for (the
+        #: dfs_dp planner turns it on; the routed searches keep the walk counts alone)
+        self.waiting_first = False
         #: walks kept per pairwise test (pose pair plus the tested pose)
         self.max_pair_cached = 1
         #: with pruning, first try a plain dive of ``n`` expansions (rule 6)
@@ -662,6 +669,7 @@ class MonotoneSearch:
 
         # ---- the DFS
         dynamic_order = prune
+        waiting_first = self.waiting_first
         use_blockers = prune if blockers is None else blockers
         clear = self.clear
         at = deadline.at
@@ -681,7 +689,8 @@ class MonotoneSearch:
             cands = [e for e in order if not (state >> e) & 1 and not pr[e] & ~state]
             if data is None or len(cands) <= 1 or not dynamic_order:
                 return cands
-            # rule 4 along the search: fewest remaining walks through the destination
+            # rule 4 along the search: fewest remaining walks through the destination, most
+            # through the source, most other discs' events waiting for this one
             tm = data[3]
             undone = full & ~state
             # remaining walks through each pose, as a bit-sliced counter: bit p of
@@ -708,6 +717,8 @@ class MonotoneSearch:
                 for f in bits(own[e] & undone):  # a disc's own walks do not count
                     t = tm[f]
                     score -= ((t >> b) & 1) - ((t >> a) & 1)
+                if waiting_first:
+                    score -= (data[1][e] & ~own[e]).bit_count()
                 key[e] = (score, rank[e])
             cands.sort(key=key.__getitem__)
             return cands
