@@ -16,23 +16,30 @@ The search works on concrete arrangements (each disc's centre).  At every step i
 
 1. builds the region graph of the current centres, the goals and *spots*: one well-cleared
    point in each face that is free (or covered only by the disc that would park there),
-   spread at least ``r`` apart, fewest unfinished goals covered first;
+   spread at least ``r`` apart, fewest unfinished goals covered first (found in the previous
+   step's graph, whose circles hold every current centre, so one build per step suffices);
 2. tries to finish monotonically from there (:class:`~rearrange.planners.dp.MonotoneSearch`
    within a small node budget); a plan ends the search;
 3. otherwise measures the *blockage*: for each disc not at its goal, a minimum-constraint
-   walk (:func:`~rearrange.planners.mcr.min_constraint_walk`) to its goal and the discs it
-   passes; the potential is the sum of their counts;
-4. scores every direct move (a disc whose walk is clear goes to its goal) and every parking
-   move (a disc on someone's walk goes to a spot it can reach) by the change of the
-   potential, estimated from the walks (a disc that leaves stops blocking the walks it was
-   on; a spot blocks the walks that pass within ``2r`` of it; the moved disc's own walk is
-   recomputed for the best few), and makes the best move, ties broken by the seeded
-   generator.  Arrangements already visited are not entered again.
+   walk (:func:`~rearrange.planners.mcr.min_constraint_walk`) to its goal; the potential sums
+   over those discs 1 + the discs on the walk + half the other unfinished goals on it;
+4. scores every direct move (a disc whose walk is clear goes to its goal; last if its goal
+   lies on another disc's walk, which should pass first) and every parking move (a disc on
+   someone's walk goes to a spot it can reach) by the change of the potential, estimated
+   from the walks (a disc that leaves stops blocking the walks it was on; a spot blocks the
+   walks that pass within ``2r`` of it; the moved disc's own walk is recomputed for the best
+   few), and makes the best move, ties broken by the seeded generator.  Arrangements already
+   visited are not entered again;
+5. on a plateau (``patience`` steps without progress) it *focuses* on one blocked disc: its
+   blockers are parked off its walk one by one and pinned there (walks avoid them), a
+   blocker that cannot reach such a spot gets its own way cleared first (two levels deep),
+   and the disc goes home.
 
 After ``steps_per_n * n`` moves without a plan it restarts from the starts with the
-generator's next draws, until the deadline.  The search is *incomplete* (``infeasible`` is
-never claimed) and not optimal: it is what lets dense instances be solved at all; the
-informed search uses it as its fallback when its own buffers do not suffice.  Moves are
+generator's next draws, until the deadline (or ``attempts`` attempts; 100 without a time
+limit, after which it reports ``infeasible``: not a proof).  The search is *incomplete* and
+not optimal: it is what lets dense instances be solved at all; the informed search hands
+over to it when its own buffers do not suffice.  Moves are
 returned on a :class:`~rearrange.problem.Problem` that holds the parking spots used as extra
 buffers (:attr:`PlannerResult.problem`), so path realization and the exact checker see them.
 With ``shorten`` (the default) the detours the greedy moves leave are merged afterwards
@@ -148,12 +155,12 @@ class ClearingSearch:
         self.n = instance.n
         self.r = float(instance.radius)
         self.space = instance.free_space
+        self.goals_xy = np.asarray(instance.goals, dtype=float)
         self.max_spots = opts.spots or max(24, self.n)
         # without a deadline a hopeless instance must still end
         unbounded = not math.isfinite(deadline.at)
         self.attempts = opts.attempts or (100 if unbounded else 1 << 62)
         self.spot_xy: list[tuple[float, float]] = []  # every parking spot used, by index
-        self.trace: list[tuple[int, int, int]] = []  # (blockage, discs at goal, spots) per step
         self.stats = {"steps": 0, "restarts": 0, "graphs": 0, "monotone_calls": 0}
 
     # ------------------------------------------------------------------ driver
@@ -190,7 +197,6 @@ class ClearingSearch:
                 return None  # some goal is out of reach whatever the others do
             potential = blk.total()
             at_goal = self.n - len(blk.touched)
-            self.trace.append((potential, at_goal, len(spot_places)))
             if (at_goal, -potential) > best:
                 best, since_best = (at_goal, -potential), 0
             else:
@@ -237,10 +243,6 @@ class ClearingSearch:
         if kind == "g":
             return self.goals_xy[i]
         return np.asarray(self.spot_xy[i], dtype=float)
-
-    @property
-    def goals_xy(self) -> np.ndarray:
-        return np.asarray(self.instance.goals, dtype=float)
 
     def _place_of(self, pose: int, spot_places: list[tuple[float, float]]) -> Place:
         n = self.n
