@@ -59,6 +59,12 @@ def test_unknown_planner_and_bad_parameters_are_refused() -> None:
         solve(inst, planner="dfs_dp", params={"speed": 3})
     with pytest.raises(PlannerOptionError, match="true or false"):
         solve(inst, planner="dfs_dp", params={"pruning": 3})
+    with pytest.raises(PlannerOptionError, match=r"clearing\.attempts must be >= 0"):
+        solve(inst, planner="clearing", params={"attempts": -1})
+    with pytest.raises(PlannerOptionError, match=r"clearing\.spots must be an integer"):
+        solve(inst, planner="clearing", params={"spots": 2.5})
+    with pytest.raises(PlannerOptionError, match=r"informed\.clearing_share must be >= 0"):
+        solve(inst, planner="informed", params={"clearing_share": -0.5})
 
 
 def test_planner_exception_becomes_status_error(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -106,6 +106,11 @@ class Planner(ABC):
                 and (isinstance(value, bool) or not isinstance(value, int | float))
             ):
                 raise PlannerOptionError(f"{self.name}.{key} must be a number, got {value!r}")
+            if type(default) is int and not isinstance(value, int):
+                raise PlannerOptionError(f"{self.name}.{key} must be an integer, got {value!r}")
+            if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
+                # every count, weight, share and time of our planners is non-negative
+                raise PlannerOptionError(f"{self.name}.{key} must be >= 0, got {value!r}")
         self.options = self.Options(**params)
 
     @classmethod
