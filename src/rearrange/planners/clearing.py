@@ -117,11 +117,11 @@ class _Arrangement:
 
     def __init__(self, instance: Instance) -> None:
         self.n = instance.n
-        self.goals = np.asarray(instance.goals, dtype=float)
+        goals = np.asarray(instance.goals, dtype=float)
         self.centres = np.asarray(instance.starts, dtype=float).copy()
         self.places: list[Place] = [("s", i) for i in range(self.n)]
         for i in range(self.n):
-            if np.array_equal(self.centres[i], self.goals[i]):
+            if np.array_equal(self.centres[i], goals[i]):
                 self.places[i] = ("g", i)
 
     def at_goal(self, i: int) -> bool:
@@ -351,8 +351,7 @@ class ClearingSearch:
         goals = sum(1 << (n + j) for j in unfinished)
         out = _Blockage(occupied, goals, self.opts.block_weight, self.opts.goal_weight)
         for j in unfinished:
-            counted = (occupied | goals) & ~(1 << j) & ~(1 << (n + j))
-            found = min_constraint_walk(graph, j, n + j, counted, deadline=self.deadline)
+            found = min_constraint_walk(graph, j, n + j, out.counted(j), deadline=self.deadline)
             if found is None:
                 return None
             out.touched[j] = found[1]
@@ -390,9 +389,7 @@ class ClearingSearch:
         rough.sort()
         out = []
         for score, k, c in rough[: self.opts.refine]:
-            goals = blk.goals | (1 << (n + k))
-            counted = (blk.occupied | goals) & ~(1 << k) & ~(1 << (n + k))
-            found = min_constraint_walk(graph, c, n + k, counted, deadline=self.deadline)
+            found = min_constraint_walk(graph, c, n + k, blk.counted(k), deadline=self.deadline)
             if found is not None:
                 out.append((score + blk.walk_cost(found[1], k), k, c))
         out.sort()
@@ -469,7 +466,7 @@ class ClearingSearch:
         n = self.n
         forbidden = sum(1 << k for k in pinned)
         others = blk.occupied & ~(1 << x)
-        counted = (blk.occupied | blk.goals) & ~(1 << x) & ~(1 << (n + x)) & ~forbidden
+        counted = blk.counted(x) & ~forbidden
         if targets is None:
             found = min_constraint_walk(graph, x, n + x, counted, forbidden, deadline=self.deadline)
             dest = n + x
@@ -519,6 +516,10 @@ class _Blockage:
         self.w = block_weight
         self.w_goal = goal_weight
         self.touched: dict[int, int] = {}  # unfinished disc -> poses its walk passes
+
+    def counted(self, j: int) -> int:
+        """The poses a walk of disc ``j`` counts: the other discs and other unfinished goals."""
+        return (self.occupied | self.goals) & ~(1 << j) & ~(1 << (self.n + j))
 
     def blocked(self, j: int) -> int:
         return self.touched[j] & self.occupied & ~(1 << j)
