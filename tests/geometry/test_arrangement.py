@@ -111,7 +111,10 @@ def test_labels_agree_with_exact_circle_test_inside_faces(n: int, density: float
             continue  # slivers: the sampled polygon is too coarse to hold a safe point
         x, y = g.face_point(f)
         d = np.hypot(poses[:, 0] - x, poses[:, 1] - y)
-        if np.any(np.abs(d - big_r) < 1e-7 * big_r):
+        # face_polygon samples each arc at 24 points per radian: its chords cut up to the
+        # sagitta R (1 - cos(1/48)) into the circle, so a point that close to a circle may
+        # lie in the neighbouring face (seen: a sliver 0.17 high, point 2.7e-3 inside)
+        if np.any(np.abs(d - big_r) < big_r * (1 - math.cos(1 / 48)) * 1.01):
             continue
         exact = sum(1 << int(i) for i in np.flatnonzero(d < big_r))
         assert g.labels[f] == exact
