@@ -99,13 +99,15 @@ def bench_setting(n: int, density: float, seeds: int, states: int, per_state: in
 
 
 def bench_plans(settings: list[tuple[int, float]], seeds: int) -> None:
-    from rearrange.planners.run import solve
+    from rearrange.pipeline import solve_outcome
 
     print("\nrealized informed plans (path_seconds of solve / transfers):")
     for n, density in settings:
         per_move = []
         for seed in range(seeds):
-            out = solve(generate_instance(n, density, seed=seed), planner="informed", time_limit=30)
+            out = solve_outcome(
+                generate_instance(n, density, seed=seed), planner="informed", time_limit=30
+            )
             st = out.plan.stats
             if out.plan.status == "solved" and st["transfers"]:
                 per_move.append(st["path_seconds"] / st["transfers"] * 1e3)

@@ -10,9 +10,8 @@ from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.examples import load as load_example
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance
-from rearrange.planners.base import Move
-from rearrange.planners.run import solve
-from rearrange.problem import Problem
+from rearrange.pipeline import solve_outcome
+from rearrange.problem import Move, Problem
 from rearrange.realize import PathNotFound, realize_moves, walk_guide
 
 
@@ -100,7 +99,7 @@ def test_walk_guide_follows_the_walk():
 @pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.1, 0), (20, 0.2, 1), (30, 0.2, 2)])
 def test_solved_plans_are_checked_valid(n, density, seed):
     inst = generate_instance(n, density, seed=seed)
-    out = solve(inst, planner="informed", time_limit=30)
+    out = solve_outcome(inst, planner="informed", time_limit=30)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.report is not None and out.report.valid and out.report.solved
     assert out.plan.stats["path_seconds"] >= 0

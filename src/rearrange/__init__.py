@@ -7,6 +7,7 @@ instances -> region graph -> monotone and non-monotone planners -> plans -> exac
 from rearrange.check import CheckReport, Violation, check_moves, check_plan
 from rearrange.generation import GenerationError, generate_instance, sample_buffers
 from rearrange.instance import Instance, InstanceError, load_instance, parse_instance
+from rearrange.pipeline import solve
 from rearrange.plan import PLAN_FORMAT, Plan, PlanError, PlanMove, load_plan, parse_plan
 
 __version__ = "0.1.0"
@@ -34,4 +35,5 @@ __all__ = [
     "parse_instance",
     "parse_plan",
     "sample_buffers",
+    "solve",
 ]

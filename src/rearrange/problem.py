@@ -6,6 +6,7 @@ Pose indices are shared by every planner: object ``i`` starts at pose ``i`` and 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING
 
@@ -16,6 +17,21 @@ from rearrange.instance import Instance
 
 if TYPE_CHECKING:
     from rearrange.geometry.arrangement import RegionGraph
+
+
+@dataclass(frozen=True)
+class Move:
+    """One transfer: object ``obj`` slides from pose index ``src`` to pose index ``dst``.
+
+    Pose indices are those of :class:`~rearrange.problem.Problem`: starts ``0..n-1``, goals
+    ``n..2n-1``, then buffers.  ``walk`` optionally carries the region-graph faces the planner
+    found for the move (a hint for the path finder; the path finder does not rely on it).
+    """
+
+    obj: int
+    src: int
+    dst: int
+    walk: tuple[int, ...] | None = None
 
 
 class Problem:
@@ -68,3 +84,15 @@ class Problem:
                 self.instance.free_space, self.poses, self.instance.radius, deadline=deadline
             )
         return self._graph
+
+    # ------------------------------------------------------------------ pose helpers
+    def static_objects(self) -> set[int]:
+        """Discs whose start and goal centres coincide: they need no move."""
+        n = self.n
+        same = (self.poses[:n] == self.poses[n : 2 * n]).all(axis=1)
+        return {int(i) for i in same.nonzero()[0]}
+
+    def initial_arrangement(self) -> list[int]:
+        """The start poses, except that a disc whose goal is its start already stands on it."""
+        static = self.static_objects()
+        return [self.goal_pose(i) if i in static else self.start_pose(i) for i in range(self.n)]

@@ -20,8 +20,7 @@ from rearrange.plan import PlanMove
 
 if TYPE_CHECKING:
     from rearrange.geometry.arrangement import RegionGraph
-    from rearrange.planners.base import Move
-    from rearrange.problem import Problem
+    from rearrange.problem import Move, Problem
 
 
 class PathNotFound(RuntimeError):

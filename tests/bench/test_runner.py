@@ -123,7 +123,12 @@ def test_outcome_row_takes_counts_from_the_checker_and_keeps_extra_stats():
 
 def test_real_pipeline_run_is_checked():
     """The default solver (region graph, dfs_dp, paths, exact checker) through the harness."""
-    real = {"solver": "rearrange.planners.run:solve", "imports": (), "time_limit": 20, "grace": 5}
+    real = {
+        "solver": "rearrange.pipeline:solve_outcome",
+        "imports": (),
+        "time_limit": 20,
+        "grace": 5,
+    }
     row = run_isolated(fake_task("dfs_dp", instance={"seed": 1, "id": "s1"}, **real))
     assert row["status"] == "solved", row.get("message")
     assert row["checked"] is True and row["transfers"] == 3 and row["buffers_used"] == 0

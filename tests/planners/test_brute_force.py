@@ -6,7 +6,7 @@ import pytest
 from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 
 from rearrange.generation import generate_instance
-from rearrange.planners.run import solve
+from rearrange.pipeline import solve_outcome
 
 
 @pytest.mark.parametrize(
@@ -16,7 +16,7 @@ from rearrange.planners.run import solve
 )
 def test_classifies_the_hand_made_cases(make, needed):
     inst = make()
-    out = solve(inst, planner="brute_force", time_limit=20, seed=0)
+    out = solve_outcome(inst, planner="brute_force", time_limit=20, seed=0)
     assert out.plan.status == "solved"
     assert out.result.stats["buffers_needed"] == needed
     assert out.report.valid and out.report.solved
@@ -24,25 +24,29 @@ def test_classifies_the_hand_made_cases(make, needed):
 
 
 def test_corridor_swap_needs_more_than_two_buffers():
-    out = solve(corridor_swap(), planner="brute_force", time_limit=20, seed=0)
+    out = solve_outcome(corridor_swap(), planner="brute_force", time_limit=20, seed=0)
     assert out.plan.status == "infeasible" and out.plan.moves == []
     assert out.result.stats["levels_exhausted"] == 3
 
 
 def test_max_buffers_limits_the_levels():
-    out = solve(two_swaps(), planner="brute_force", params={"max_buffers": 1}, time_limit=20)
+    out = solve_outcome(
+        two_swaps(), planner="brute_force", params={"max_buffers": 1}, time_limit=20
+    )
     assert out.plan.status == "infeasible"
-    bad = solve(two_swaps(), planner="brute_force", params={"max_buffers": 3}, time_limit=20)
+    bad = solve_outcome(
+        two_swaps(), planner="brute_force", params={"max_buffers": 3}, time_limit=20
+    )
     assert bad.plan.status == "error" and "max_buffers" in bad.plan.stats["message"]
 
 
 @pytest.mark.parametrize("seed", range(8))
 def test_no_planner_beats_the_optimum(seed):
     inst = generate_instance(6, 0.3, seed=seed)
-    best = solve(inst, planner="brute_force", time_limit=20, seed=seed)
+    best = solve_outcome(inst, planner="brute_force", time_limit=20, seed=seed)
     assert best.plan.status in ("solved", "infeasible")
     for planner in ("informed", "edfs_dp", "rrt_dfs_dp"):
-        out = solve(inst, planner=planner, time_limit=1, seed=seed)
+        out = solve_outcome(inst, planner=planner, time_limit=1, seed=seed)
         if out.plan.status == "solved":
             assert out.report.valid
             if best.plan.status == "solved":
@@ -50,6 +54,6 @@ def test_no_planner_beats_the_optimum(seed):
             else:  # more than two buffers needed
                 assert out.report.buffers_used > 2
     if best.plan.status == "solved" and best.report.buffers_used <= 2:
-        informed = solve(inst, planner="informed", time_limit=5, seed=seed)
+        informed = solve_outcome(inst, planner="informed", time_limit=5, seed=seed)
         assert informed.plan.status == "solved"
         assert informed.report.buffers_used == best.report.buffers_used

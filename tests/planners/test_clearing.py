@@ -10,8 +10,8 @@ from nm_cases import chain, corridor_swap, make, ring, room_with_post, swap, two
 
 from rearrange.deadline import Deadline
 from rearrange.generation import generate_instance
+from rearrange.pipeline import solve_outcome
 from rearrange.planners.clearing import ClearingSearch, clearing_plan
-from rearrange.planners.run import solve
 
 
 @pytest.mark.parametrize(
@@ -19,7 +19,7 @@ from rearrange.planners.run import solve
 )
 def test_hand_made_cases_give_checked_plans(case):
     inst = case()
-    out = solve(inst, planner="clearing", time_limit=10, seed=0)
+    out = solve_outcome(inst, planner="clearing", time_limit=10, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.report.valid and out.report.solved
     assert out.report.transfers == inst.n + out.report.buffers_used
@@ -30,7 +30,7 @@ def test_touching_rows_are_solved():
     starts = [(2.0 + 2.0 * i, 3.0) for i in range(5)] + [(2.0 + 2.0 * i, 5.0) for i in range(5)]
     goals = [(4.0 + 2.0 * i, 3.0) for i in range(5)] + [(4.0 + 2.0 * i, 5.0) for i in range(5)]
     inst = make({"width": 16.0, "height": 9.0}, 1.0, starts, goals)
-    out = solve(inst, planner="clearing", time_limit=10, seed=0)
+    out = solve_outcome(inst, planner="clearing", time_limit=10, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.report.solved
 
@@ -43,7 +43,7 @@ def test_touching_rows_are_solved():
 def test_dense_random_instances_give_checked_plans(n, density, seeds):
     for seed in seeds:
         inst = generate_instance(n, density, seed=seed)
-        out = solve(inst, planner="clearing", time_limit=20, seed=seed)
+        out = solve_outcome(inst, planner="clearing", time_limit=20, seed=seed)
         assert out.plan.status == "solved", (seed, out.plan.stats.get("message"))
         assert out.report.valid and out.report.solved
         # parking spots are extra buffers of the plan's own problem, never the instance's
@@ -52,7 +52,7 @@ def test_dense_random_instances_give_checked_plans(n, density, seeds):
 
 def test_corridor_swap_is_never_claimed_solved_and_the_limit_holds():
     t0 = time.perf_counter()
-    out = solve(corridor_swap(), planner="clearing", time_limit=0.5, seed=0)
+    out = solve_outcome(corridor_swap(), planner="clearing", time_limit=0.5, seed=0)
     assert time.perf_counter() - t0 < 0.5 + 0.2
     assert out.plan.status == "timeout" and out.plan.moves == []
 
@@ -61,15 +61,15 @@ def test_time_limit_holds_on_a_large_dense_instance():
     inst = generate_instance(40, 0.3, seed=3)
     limit = 0.6
     t0 = time.perf_counter()
-    out = solve(inst, planner="clearing", time_limit=limit, seed=0)
+    out = solve_outcome(inst, planner="clearing", time_limit=limit, seed=0)
     assert time.perf_counter() - t0 <= limit + 0.2
     assert out.plan.status == "timeout"
 
 
 def test_same_seed_same_plan():
     inst = generate_instance(12, 0.3, seed=5)
-    a = solve(inst, planner="clearing", time_limit=20, seed=3)
-    b = solve(inst, planner="clearing", time_limit=20, seed=3)
+    a = solve_outcome(inst, planner="clearing", time_limit=20, seed=3)
+    b = solve_outcome(inst, planner="clearing", time_limit=20, seed=3)
     assert a.plan.status == b.plan.status == "solved"
     assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
 
@@ -98,6 +98,8 @@ def test_result_carries_the_problem_with_the_spots():
 
 
 def test_without_a_time_limit_a_hopeless_instance_still_ends():
-    out = solve(corridor_swap(), planner="clearing", params={"attempts": 3}, time_limit=None)
+    out = solve_outcome(
+        corridor_swap(), planner="clearing", params={"attempts": 3}, time_limit=None
+    )
     assert out.plan.status == "infeasible" and out.plan.moves == []
     assert "not a proof" in out.plan.stats["message"]

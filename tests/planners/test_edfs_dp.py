@@ -10,6 +10,7 @@ from nm_cases import chain, corridor_swap, make, ring, swap, two_swaps
 
 from rearrange.deadline import Deadline
 from rearrange.generation import generate_instance, sample_buffers
+from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
 from rearrange.planners.edfs_dp import (
@@ -20,7 +21,6 @@ from rearrange.planners.edfs_dp import (
     single_choices,
     transfers_and_buffers,
 )
-from rearrange.planners.run import solve
 from rearrange.problem import Problem
 
 
@@ -33,7 +33,7 @@ def routed(inst) -> RoutedSearch:
     ("make", "transfers"), [(swap, 3), (ring, 7), (chain, 3)], ids=["swap", "ring", "chain"]
 )
 def test_edfs_dp_solves_with_at_most_one_buffer_and_the_checker_agrees(make, transfers):
-    out = solve(make(), planner="edfs_dp", time_limit=10, seed=0)
+    out = solve_outcome(make(), planner="edfs_dp", time_limit=10, seed=0)
     assert out.plan.status == "solved"
     assert out.report is not None and out.report.valid and out.report.solved
     assert out.report.transfers == transfers
@@ -41,14 +41,14 @@ def test_edfs_dp_solves_with_at_most_one_buffer_and_the_checker_agrees(make, tra
 
 
 def test_two_swaps_need_two_routed_discs():
-    assert solve(two_swaps(), planner="edfs_dp", time_limit=10).plan.status == "infeasible"
-    out = solve(two_swaps(), planner="edfs_dp", params={"max_routed": 2}, time_limit=10)
+    assert solve_outcome(two_swaps(), planner="edfs_dp", time_limit=10).plan.status == "infeasible"
+    out = solve_outcome(two_swaps(), planner="edfs_dp", params={"max_routed": 2}, time_limit=10)
     assert out.plan.status == "solved" and out.report.valid
     assert out.report.transfers == 6 and out.report.buffers_used == 2
 
 
 def test_corridor_swap_is_never_solved():
-    out = solve(corridor_swap(), planner="edfs_dp", params={"max_routed": 2}, time_limit=10)
+    out = solve_outcome(corridor_swap(), planner="edfs_dp", params={"max_routed": 2}, time_limit=10)
     assert out.plan.status == "infeasible"
     assert out.plan.moves == []
 
@@ -109,7 +109,7 @@ def test_fewest_routed_levels_agree_with_monotonicity(seed):
 def test_time_limit_holds():
     inst = generate_instance(30, 0.3, seed=1)
     t0 = time.perf_counter()
-    out = solve(inst, planner="edfs_dp", params={"max_routed": 2}, time_limit=0.5, seed=0)
+    out = solve_outcome(inst, planner="edfs_dp", params={"max_routed": 2}, time_limit=0.5, seed=0)
     assert time.perf_counter() - t0 < 0.5 + 0.2 + 0.5  # graph build of 64 poses included
     assert out.plan.status in ("timeout", "solved", "infeasible")
     if out.plan.status == "solved":

@@ -12,6 +12,7 @@ from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 from rearrange.check import check_moves
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import generate_instance, sample_buffers
+from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
 from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
@@ -23,7 +24,6 @@ from rearrange.planners.informed import (
     greedy_execution,
     ranked_objects,
 )
-from rearrange.planners.run import solve
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 
@@ -34,7 +34,7 @@ from rearrange.realize import realize_moves
     ids=["swap", "ring", "two-swaps", "chain", "room-with-post"],
 )
 def test_hand_made_optima_pass_the_checker(make, transfers, buffers):
-    out = solve(make(), planner="informed", time_limit=10, seed=0)
+    out = solve_outcome(make(), planner="informed", time_limit=10, seed=0)
     assert out.plan.status == "solved"
     assert out.report is not None and out.report.valid and out.report.solved
     assert out.report.transfers == transfers
@@ -43,7 +43,7 @@ def test_hand_made_optima_pass_the_checker(make, transfers, buffers):
 
 def test_corridor_swap_is_never_claimed_solved():
     t0 = time.perf_counter()
-    out = solve(corridor_swap(), planner="informed", time_limit=0.5, seed=0)
+    out = solve_outcome(corridor_swap(), planner="informed", time_limit=0.5, seed=0)
     assert out.plan.status in ("timeout", "infeasible")
     assert out.plan.moves == []
     assert time.perf_counter() - t0 < 0.5 + 0.2
@@ -51,9 +51,9 @@ def test_corridor_swap_is_never_claimed_solved():
 
 def test_monotone_instance_is_solved_by_the_first_dfs_dp_call():
     inst = generate_instance(12, 0.1, seed=2)
-    mono = solve(inst, planner="dfs_dp", time_limit=10, seed=0)
+    mono = solve_outcome(inst, planner="dfs_dp", time_limit=10, seed=0)
     assert mono.plan.status == "solved"
-    out = solve(inst, planner="informed", time_limit=10, seed=0)
+    out = solve_outcome(inst, planner="informed", time_limit=10, seed=0)
     assert out.plan.status == "solved" and out.report.valid
     assert out.report.transfers == inst.n and out.report.buffers_used == 0
     assert out.result.stats["searches"] == 1
@@ -66,7 +66,7 @@ def test_random_instances_give_checked_plans(n, density):
     solved = 0
     for seed in range(3):
         inst = generate_instance(n, density, seed=seed)
-        out = solve(inst, planner="informed", time_limit=2, seed=seed)
+        out = solve_outcome(inst, planner="informed", time_limit=2, seed=seed)
         assert out.plan.status in ("solved", "timeout"), out.plan.stats.get("message")
         if out.plan.status == "solved":
             solved += 1
@@ -80,8 +80,8 @@ def test_random_instances_give_checked_plans(n, density):
 
 def test_same_seed_same_plan():
     inst = generate_instance(10, 0.3, seed=5)
-    a = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
-    b = solve(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
+    a = solve_outcome(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
+    b = solve_outcome(inst, planner="informed", params={"dive_after": 0}, time_limit=30, seed=7)
     assert a.plan.status == "solved"
     assert a.plan.status == b.plan.status
     assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
@@ -91,14 +91,14 @@ def test_optimize_reports_improvements_and_never_worsens():
     # the dive finds a plan with many buffers at once, the level queue then improves it
     inst = generate_instance(8, 0.3, seed=8)
     params = {"optimize": True, "dive_after": 0}
-    opt = solve(inst, planner="informed", params=params, time_limit=5, seed=0)
+    opt = solve_outcome(inst, planner="informed", params=params, time_limit=5, seed=0)
     assert opt.plan.status == "solved" and opt.report.valid
     imps = opt.result.stats["improvements"]
     assert len(imps) >= 2
     transfers = [i["transfers"] for i in imps]
     assert transfers == sorted(transfers, reverse=True) and len(set(transfers)) == len(transfers)
     assert transfers[-1] == opt.report.transfers
-    plain = solve(inst, planner="informed", time_limit=5, seed=0)
+    plain = solve_outcome(inst, planner="informed", time_limit=5, seed=0)
     assert plain.plan.status == "solved"
     assert opt.report.transfers <= plain.report.transfers
 
@@ -106,7 +106,7 @@ def test_optimize_reports_improvements_and_never_worsens():
 def test_time_limit_holds_on_a_dense_instance():
     inst = generate_instance(30, 0.35, seed=4)
     t0 = time.perf_counter()
-    out = solve(inst, planner="informed", time_limit=1.0, seed=0)
+    out = solve_outcome(inst, planner="informed", time_limit=1.0, seed=0)
     assert time.perf_counter() - t0 < 1.0 + 0.2
     assert out.plan.status in ("solved", "timeout")
     if out.plan.status == "solved":
@@ -145,7 +145,7 @@ def test_timeout_through_the_pipeline_attaches_a_checked_plan():
     inst = generate_instance(10, 0.3, seed=2)
     params = {"optimize": True, "dive_after": 0}
     t0 = time.perf_counter()
-    out = solve(inst, planner="informed", params=params, time_limit=2.0, seed=0)
+    out = solve_outcome(inst, planner="informed", params=params, time_limit=2.0, seed=0)
     assert time.perf_counter() - t0 < 2.0 * 1.05 + 0.2
     assert out.plan.status in ("timeout", "solved")
     if out.plan.moves:
@@ -187,8 +187,12 @@ def test_level_grace_bounds_the_search_after_a_level_plan():
     # a 2-buffer instance: the first plan comes from the level queue; what follows can only
     # prove it optimal (here it does, given the work), so a short grace returns the same plan
     inst = generate_instance(10, 0.225, seed=11)
-    short = solve(inst, planner="informed", params={"level_grace": 0.0}, time_limit=10, seed=0)
-    long = solve(inst, planner="informed", params={"level_grace": 2.0}, time_limit=10, seed=0)
+    short = solve_outcome(
+        inst, planner="informed", params={"level_grace": 0.0}, time_limit=10, seed=0
+    )
+    long = solve_outcome(
+        inst, planner="informed", params={"level_grace": 2.0}, time_limit=10, seed=0
+    )
     for out in (short, long):
         assert out.plan.status == "solved" and out.report.valid
         assert out.report.buffers_used == 2
@@ -219,7 +223,7 @@ def test_routes_dive_shares_the_level_queues_steps():
     # dive = "routes" runs the same step() on its own queue (no rank keys there)
     inst = generate_instance(10, 0.225, seed=0)
     params = {"dive": "routes", "dive_after": 0}
-    out = solve(inst, planner="informed", params=params, time_limit=10, seed=0)
+    out = solve_outcome(inst, planner="informed", params=params, time_limit=10, seed=0)
     assert out.plan.status == "solved" and out.report.valid and out.report.solved
     assert out.report.buffers_used == 2
 
@@ -230,12 +234,14 @@ def test_dense_instances_are_handed_over_to_clearing_and_solved():
     The budget counts local searches, so the same seed gives the same plan."""
     inst = generate_instance(20, 0.3, seed=1)
     params = {"clearing_after": 200}
-    out = solve(inst, planner="informed", params=params, time_limit=40, seed=0)
+    out = solve_outcome(inst, planner="informed", params=params, time_limit=40, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.plan.stats["handed_over"] == "clearing"
     assert out.plan.stats["searches"] == 200
     assert out.report.valid and out.report.solved
-    again = solve(inst, planner="informed", params=params, time_limit=40, seed=0)
+    again = solve_outcome(inst, planner="informed", params=params, time_limit=40, seed=0)
     assert [m.model_dump() for m in again.plan.moves] == [m.model_dump() for m in out.plan.moves]
-    off = solve(inst, planner="informed", params={"clearing_after": 0}, time_limit=2, seed=0)
+    off = solve_outcome(
+        inst, planner="informed", params={"clearing_after": 0}, time_limit=2, seed=0
+    )
     assert "handed_over" not in off.plan.stats

@@ -10,7 +10,7 @@ from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 
 from rearrange.deadline import Deadline
 from rearrange.generation import generate_instance
-from rearrange.planners.base import Move
+from rearrange.pipeline import solve_outcome
 from rearrange.planners.edfs_dp import RoutedSearch
 from rearrange.planners.rrt import (
     ArrangementTree,
@@ -18,8 +18,7 @@ from rearrange.planners.rrt import (
     mrs_local,
     random_perturbation,
 )
-from rearrange.planners.run import solve
-from rearrange.problem import Problem
+from rearrange.problem import Move, Problem
 
 RRTS = ["rrt_mrs", "rrt_fmrs", "rrt_dfs_dp", "supernode_rrt"]
 
@@ -30,7 +29,7 @@ RRTS = ["rrt_mrs", "rrt_fmrs", "rrt_dfs_dp", "supernode_rrt"]
 )
 def test_hand_made_cases_give_checked_plans(planner, make):
     inst = make()
-    out = solve(inst, planner=planner, time_limit=5, seed=0)
+    out = solve_outcome(inst, planner=planner, time_limit=5, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.report.valid and out.report.solved
     assert out.report.transfers == inst.n + out.report.buffers_used
@@ -43,7 +42,7 @@ def test_corridor_swap_times_out_within_the_limit(planner):
     elapsed = []
     for _ in range(3):
         t0 = time.perf_counter()
-        out = solve(corridor_swap(), planner=planner, time_limit=0.4, seed=0)
+        out = solve_outcome(corridor_swap(), planner=planner, time_limit=0.4, seed=0)
         elapsed.append(time.perf_counter() - t0)
         assert out.plan.status == "timeout" and out.plan.moves == []
         if elapsed[-1] < 0.4 + 0.2:
@@ -55,11 +54,11 @@ def test_corridor_swap_times_out_within_the_limit(planner):
 def test_random_instances_and_same_seed_same_plan(planner):
     for seed in range(3):
         inst = generate_instance(8, 0.25, seed=seed)
-        a = solve(inst, planner=planner, time_limit=3, seed=seed)
+        a = solve_outcome(inst, planner=planner, time_limit=3, seed=seed)
         assert a.plan.status in ("solved", "timeout")
         if a.plan.status == "solved":
             assert a.report.valid and a.report.solved
-            b = solve(inst, planner=planner, time_limit=3, seed=seed)
+            b = solve_outcome(inst, planner=planner, time_limit=3, seed=seed)
             assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
 
 

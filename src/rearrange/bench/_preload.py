@@ -14,7 +14,7 @@ import rearrange.planners  # noqa: F401
 
 _MODULES = (
     "scipy.spatial",
-    "rearrange.planners.run",
+    "rearrange.pipeline",
     "rearrange.generation",
     "rearrange.check",
     "rearrange.plan",

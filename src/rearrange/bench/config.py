@@ -57,7 +57,7 @@ PROVED_INFEASIBLE = "proved_infeasible"
 
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
 
-DEFAULT_SOLVER = "rearrange.planners.run:solve"
+DEFAULT_SOLVER = "rearrange.pipeline:solve_outcome"
 
 
 class ConfigError(ValueError):

@@ -74,7 +74,7 @@ class Task:
     memory_limit: float | None = None
     n_buffers: int | None = None
     imports: tuple[str, ...] = ()
-    solver: str = "rearrange.planners.run:solve"
+    solver: str = "rearrange.pipeline:solve_outcome"
 
     @property
     def key(self) -> str:
@@ -418,7 +418,7 @@ def instance_info(instance: Any, spec: dict[str, Any]) -> dict[str, Any]:
 
 
 def outcome_row(outcome: Any, n_objects: int) -> dict[str, Any]:
-    """Turn a :class:`~rearrange.planners.run.SolveOutcome` into result columns."""
+    """Turn a :class:`~rearrange.pipeline.SolveOutcome` into result columns."""
     plan = getattr(outcome, "plan", None)
     result = getattr(outcome, "result", None)
     report = getattr(outcome, "report", None)

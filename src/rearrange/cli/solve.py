@@ -60,9 +60,9 @@ def solve(
     """Plan the rearrangement of an instance and write the plan."""
     from rearrange import examples
     from rearrange.instance import load_instance
+    from rearrange.pipeline import DEFAULT_PLANNER
+    from rearrange.pipeline import solve_outcome as run_solve
     from rearrange.planners.base import PlannerOptionError
-    from rearrange.planners.run import DEFAULT_PLANNER
-    from rearrange.planners.run import solve as run_solve
 
     if (instance is None) == (example is None):
         fail("give either an INSTANCE file or --example NAME")
@@ -115,8 +115,8 @@ def solve(
 @app.command()
 def planners() -> None:
     """List the planners: name, capabilities, summary, parameters with defaults."""
+    from rearrange.pipeline import DEFAULT_PLANNER
     from rearrange.planners.base import get_planner, planner_names
-    from rearrange.planners.run import DEFAULT_PLANNER
 
     for name in planner_names():
         cls = get_planner(name)

@@ -4,7 +4,7 @@ A planner is given a :class:`~rearrange.problem.Problem` (an instance with its r
 a :class:`~rearrange.deadline.Deadline` it polls, and a private ``numpy.random.Generator``.
 It returns a :class:`PlannerResult`: a status, the symbolic moves when solved (which disc goes
 from which pose to which pose), and statistics.  Turning moves into polylines and checking
-them exactly is done once, for every planner, by :func:`rearrange.planners.run.solve`.
+them exactly is done once, for every planner, by :func:`rearrange.pipeline.solve`.
 """
 
 from __future__ import annotations
@@ -16,6 +16,8 @@ from enum import StrEnum
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+
+from rearrange.problem import Move
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
@@ -29,21 +31,6 @@ class Status(StrEnum):
     INFEASIBLE = "infeasible"  # the planner's search space is exhausted without a solution
     TIMEOUT = "timeout"
     ERROR = "error"
-
-
-@dataclass(frozen=True)
-class Move:
-    """One transfer: object ``obj`` slides from pose index ``src`` to pose index ``dst``.
-
-    Pose indices are those of :class:`~rearrange.problem.Problem`: starts ``0..n-1``, goals
-    ``n..2n-1``, then buffers.  ``walk`` optionally carries the region-graph faces the planner
-    found for the move (a hint for the path finder; the path finder does not rely on it).
-    """
-
-    obj: int
-    src: int
-    dst: int
-    walk: tuple[int, ...] | None = None
 
 
 @dataclass

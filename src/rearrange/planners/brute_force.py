@@ -4,7 +4,7 @@ Levels are tried in increasing order: 0 buffer visits (plain DFS_DP), then every
 perturbation ``{o: (b,)}``, then every pair of visits, either two discs ``{o1: (b1,),
 o2: (b2,)}`` or one disc twice ``{o: (b1, b2)}``, where a buffer ``b`` is any candidate pose
 (sampled or given buffers, other discs' starts and goals) other than the disc's own goal.
-Each choice is decided completely by :class:`~rearrange.planners.dp.MonotoneSearch` with
+Each choice is decided completely by :class:`~rearrange.search.dfs_dp.MonotoneSearch` with
 those routes (every other disc moves once, straight to its goal), so the first plan found
 uses the fewest buffer visits in that space: the optimum the paper's experiment compares
 against.  ``infeasible`` means more than ``max_buffers`` visits are needed (or none works).

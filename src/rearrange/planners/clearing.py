@@ -18,10 +18,10 @@ The search works on concrete arrangements (each disc's centre).  At every step i
    point in each face that is free (or covered only by the disc that would park there),
    spread at least ``r`` apart, fewest unfinished goals covered first (found in the previous
    step's graph, whose circles hold every current centre, so one build per step suffices);
-2. tries to finish monotonically from there (:class:`~rearrange.planners.dp.MonotoneSearch`
+2. tries to finish monotonically from there (:class:`~rearrange.search.dfs_dp.MonotoneSearch`
    within a small node budget); a plan ends the search;
 3. otherwise measures the *blockage*: for each disc not at its goal, a minimum-constraint
-   walk (:func:`~rearrange.planners.mcr.min_constraint_walk`) to its goal; the potential sums
+   walk (:func:`~rearrange.search.walks.min_constraint_walk`) to its goal; the potential sums
    over those discs 1 + the discs on the walk + half the other unfinished goals on it;
 4. scores every direct move (a disc whose walk is clear goes to its goal; last if its goal
    lies on another disc's walk, which should pass first) and every parking move (a disc on
@@ -43,7 +43,7 @@ over to it when its own buffers do not suffice.  Moves are
 returned on a :class:`~rearrange.problem.Problem` that holds the parking spots used as extra
 buffers (:attr:`PlannerResult.problem`), so path realization and the exact checker see them.
 With ``shorten`` (the default) the detours the greedy moves leave are merged afterwards
-(:mod:`rearrange.planners.shorten`: typically 20 to 40 % fewer transfers at density 0.3).
+(:mod:`rearrange.search.shorten`: typically 20 to 40 % fewer transfers at density 0.3).
 """
 
 from __future__ import annotations
@@ -61,11 +61,10 @@ from rearrange.bits import bits
 from rearrange.deadline import Deadline
 from rearrange.geometry.arrangement import RegionGraph
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.dfs_dp import initial_arrangement
-from rearrange.planners.dp import MonotoneSearch
-from rearrange.planners.mcr import min_constraint_walk
-from rearrange.planners.shorten import shorten_moves
 from rearrange.problem import Problem
+from rearrange.search.dfs_dp import MonotoneSearch
+from rearrange.search.shorten import shorten_moves
+from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
     from rearrange.instance import Instance
@@ -109,7 +108,7 @@ class ClearingOptions:
     patience: int = 4  # steps without progress before clearing one disc's walk
     focus_tries: int = 6  # discs tried then, fewest blockers first
     attempts: int = 0  # attempts before giving up (0: until the deadline; 100 without one)
-    shorten: bool = True  # merge detours afterwards (rearrange.planners.shorten)
+    shorten: bool = True  # merge detours afterwards (rearrange.search.shorten)
 
 
 class _Arrangement:
@@ -624,7 +623,7 @@ def clearing_plan(
         # at most a third of the time left: the paths and the checker come after
         budget = Deadline(min(deadline.at, time.perf_counter() + deadline.remaining() / 3))
         t0 = time.perf_counter()
-        start = initial_arrangement(problem)
+        start = problem.initial_arrangement()
         moves = shorten_moves(problem.graph(deadline), start, moves, budget)
         stats["shorten_seconds"] = time.perf_counter() - t0
     return PlannerResult(Status.SOLVED, moves, stats=stats, problem=problem)

@@ -1,9 +1,9 @@
 """``dfs_dp``: the paper's DFS_DP monotone solver (complete over the region graph).
 
-A thin planner around :class:`~rearrange.planners.dp.MonotoneSearch` started from the starts:
+A thin planner around :class:`~rearrange.search.dfs_dp.MonotoneSearch` started from the starts:
 ``solved`` gives one move per disc; ``infeasible`` is a proof that the region graph admits no
 monotone plan.  ``pruning = true`` (the default) applies the rules of
-:mod:`rearrange.planners.dp` (forced precedences, pairwise path tests, dead states, both
+:mod:`rearrange.search.dfs_dp` (forced precedences, pairwise path tests, dead states, both
 directions, suffix and prefix layers), each of which keeps the search complete;
 ``pruning = false`` runs the paper's plain algorithm (objects in index order, the path
 dictionary only), so the paper's numbers can be reproduced beside ours.
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
-from rearrange.planners.dp import MonotoneSearch, SearchResult
+from rearrange.search.dfs_dp import MonotoneSearch, SearchResult
 
 if TYPE_CHECKING:
     import numpy as np
@@ -42,21 +42,6 @@ def search_result_to_planner_result(res: SearchResult) -> PlannerResult:
         stats=stats,
         message=res.reason,
     )
-
-
-def static_objects(problem: Problem) -> set[int]:
-    """Discs whose start and goal centres coincide: they need no move."""
-    n = problem.n
-    same = (problem.poses[:n] == problem.poses[n : 2 * n]).all(axis=1)
-    return {int(i) for i in same.nonzero()[0]}
-
-
-def initial_arrangement(problem: Problem) -> list[int]:
-    """The start poses, except that a disc whose goal is its start already stands on it."""
-    static = static_objects(problem)
-    return [
-        problem.goal_pose(i) if i in static else problem.start_pose(i) for i in range(problem.n)
-    ]
 
 
 @register
@@ -88,5 +73,5 @@ class DfsDp(Planner):
             # moves other discs wait for first (rule 4): n = 100, D = 0.2, seed 9 in 8 500
             # states instead of 14 000
             search.waiting_first = True
-        res = search.search(initial_arrangement(problem), deadline=deadline)
+        res = search.search(problem.initial_arrangement(), deadline=deadline)
         return search_result_to_planner_result(res)

@@ -1,7 +1,7 @@
 """EDFS_DP: DFS_DP with discs routed through buffers (the paper's non-monotone local planner).
 
 A *perturbation* ``P(o, b)`` sends disc ``o`` to buffer ``b`` before its goal.  Given the
-choice, the monotone core :class:`~rearrange.planners.dp.MonotoneSearch` with the route
+choice, the monotone core :class:`~rearrange.search.dfs_dp.MonotoneSearch` with the route
 ``{o: (b,)}`` decides, completely over the region graph, whether a plan exists in which every
 other disc moves once and ``o`` moves twice (``current -> b -> goal``, at whatever moment
 suits): it is optimal for that choice.  The same call takes any number of routed discs, so
@@ -25,9 +25,8 @@ import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.buffers import BufferTable, rank_objects
-from rearrange.planners.dfs_dp import initial_arrangement
-from rearrange.planners.dp import MonotoneSearch, SearchResult
+from rearrange.search.buffers import BufferTable, rank_objects
+from rearrange.search.dfs_dp import MonotoneSearch, SearchResult
 
 if TYPE_CHECKING:
     from rearrange.geometry.arrangement import RegionGraph
@@ -40,13 +39,13 @@ class RoutedSearch:
     """One :class:`MonotoneSearch` per problem (its caches are shared by every call) + tallies.
 
     ``run(current, routes, deadline)`` is the EDFS_DP local planner: it returns the core's
-    :class:`~rearrange.planners.dp.SearchResult` and counts searches and expanded states.
+    :class:`~rearrange.search.dfs_dp.SearchResult` and counts searches and expanded states.
 
     Searches with routes run with the core's backward search from the start
     (``backward_after = routed_backward_after``, default 0) and without its plain dive
     (``dive = routed_dive``, default off); plain searches keep the core's defaults.  Why: a
     routed search in the informed search or the brute force almost always *fails*, and its
-    proof is what costs.  The plain dive (rule 6 of :mod:`rearrange.planners.dp`) pays only
+    proof is what costs.  The plain dive (rule 6 of :mod:`rearrange.search.dfs_dp`) pays only
     when a plan is found in the first descent, and the backward search (rule 5) often
     exhausts a much smaller space than the forward one (the goal side is the crowded one:
     every disc that needs a buffer is blocked at its goal).  On the 2-buffer instances at
@@ -69,7 +68,7 @@ class RoutedSearch:
         self.core = MonotoneSearch(graph, goals=range(problem.n, 2 * problem.n), pruning=pruning)
         self.table = BufferTable(problem, graph)
         #: where the search starts: the starts, except discs whose start is their goal
-        self.start: tuple[int, ...] = tuple(initial_arrangement(problem))
+        self.start: tuple[int, ...] = tuple(problem.initial_arrangement())
         self.searches = 0
         self.max_searches: int | None = None
         self.nodes = 0

@@ -1,6 +1,6 @@
 """``fmrs``: fast monotone rearrangement (Krontiris and Bekris): one path per disc, then sort.
 
-Each disc gets one minimum-constraint walk (:func:`~rearrange.planners.mcr.min_constraint_walk`:
+Each disc gets one minimum-constraint walk (:func:`~rearrange.search.walks.min_constraint_walk`:
 fewest other starts and goals entered).  Its walk entering disc ``j``'s start forces ``j`` to
 move first; entering ``j``'s goal forces ``j`` to move later.  A topological order of this
 dependency graph is a valid monotone plan (each walk is clear when its disc moves).  A cycle
@@ -17,8 +17,7 @@ from typing import TYPE_CHECKING
 
 from rearrange.bits import bits
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.dfs_dp import initial_arrangement
-from rearrange.planners.mcr import min_constraint_walk
+from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
     import numpy as np
@@ -26,13 +25,6 @@ if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.arrangement import RegionGraph
     from rearrange.problem import Problem
-
-
-def dependencies(n: int, obj: int, touched: int) -> tuple[set[int], set[int]]:
-    """``(before, after)``: discs that must move before / after ``obj`` for this walk."""
-    before = {j for j in bits(touched & ((1 << n) - 1)) if j != obj}
-    after = {p - n for p in bits(touched >> n << n) if p < 2 * n and p - n != obj}
-    return before, after
 
 
 def fmrs_moves(
@@ -103,7 +95,7 @@ class Fmrs(Planner):
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         graph = problem.graph(deadline)
-        moves, reason = fmrs_moves(graph, initial_arrangement(problem), deadline)
+        moves, reason = fmrs_moves(graph, problem.initial_arrangement(), deadline)
         stats = {"nodes": problem.n}
         if moves is None:
             return PlannerResult(Status.INFEASIBLE, stats=stats, message=reason)

@@ -40,8 +40,8 @@ Choices (the paper's sections on arrangement, object and buffer selection)
   first (the perturbations so far did not let them through), ranked there; among them those
   on a dependency cycle (their goals and current poses block each other in a ring: one of
   them must be perturbed) first, then by decreasing inner + outer dependency degree
-  (:func:`~rearrange.planners.buffers.rank_objects`).
-* **Which buffer.** The paper's ranking (:meth:`~rearrange.planners.buffers.BufferTable.rank`),
+  (:func:`~rearrange.search.buffers.rank_objects`).
+* **Which buffer.** The paper's ranking (:meth:`~rearrange.search.buffers.BufferTable.rank`),
   reachable ones: clean candidate buffers, starts of discs at goal, free goals, judged at
   the root and at its greedy execution (where more starts and goals are free); then the clean
   buffers the disc cannot reach yet (a pending route visits its buffer whenever the search
@@ -96,9 +96,9 @@ import numpy as np
 from rearrange.bits import bits
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.buffers import BufferTable, rank_objects
 from rearrange.planners.clearing import clearing_plan
 from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
+from rearrange.search.buffers import BufferTable, rank_objects
 
 if TYPE_CHECKING:
     from rearrange.problem import Problem

@@ -1,6 +1,6 @@
 """``ip``: choose one walk per disc so that the dependency graph is acyclic (OR-Tools CP-SAT).
 
-Candidate walks come from :func:`~rearrange.planners.mcr.candidate_walks`: per disc up to
+Candidate walks come from :func:`~rearrange.search.walks.candidate_walks`: per disc up to
 ``candidates`` walks with different interference sets (the minimum-constraint walk, then
 walks forbidding one more of the poses earlier walks touched).  The model has one Boolean
 per (disc, walk) with exactly one chosen per disc, and an integer position per disc with all
@@ -19,9 +19,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.dfs_dp import static_objects
-from rearrange.planners.fmrs import dependencies
-from rearrange.planners.mcr import candidate_walks
+from rearrange.search.walks import candidate_walks, dependencies
 
 if TYPE_CHECKING:
     import numpy as np
@@ -57,7 +55,7 @@ class Ip(Planner):
         graph = problem.graph(deadline)
         n = problem.n
         counted = problem.start_mask | problem.goal_mask
-        static = static_objects(problem)
+        static = problem.static_objects()
         fixed = 0
         for i in static:
             fixed |= (1 << problem.start_pose(i)) | (1 << problem.goal_pose(i))

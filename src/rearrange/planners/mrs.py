@@ -16,8 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from rearrange.deadline import DeadlineExceeded
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.planners.dfs_dp import initial_arrangement
-from rearrange.planners.dp import MonotoneSearch
+from rearrange.search.dfs_dp import MonotoneSearch
 
 if TYPE_CHECKING:
     import numpy as np
@@ -48,7 +47,7 @@ class Mrs(Planner):
         n = problem.n
         goals = [problem.goal_pose(i) for i in range(n)]
         cache = MonotoneSearch(graph, goals, pruning=False)  # its path dictionary only
-        pos = initial_arrangement(problem)
+        pos = problem.initial_arrangement()
         stats: dict[str, int] = {"nodes": 1}
         try:
             moves, _ = backtrack_orders(cache.clear, pos, goals, deadline, stats=stats)

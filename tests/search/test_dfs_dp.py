@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rearrange.deadline import Deadline
-from rearrange.planners.dp import MonotoneSearch, _SuffixLayers
+from rearrange.search.dfs_dp import MonotoneSearch, _SuffixLayers
 
 
 @dataclass
@@ -418,7 +418,6 @@ def test_suffix_layers_agree_with_plain_dfs_dp_on_generated_instances(
     n: int, density: float, seed: int
 ) -> None:
     from rearrange.generation import generate_instance
-    from rearrange.planners.dfs_dp import initial_arrangement
     from rearrange.problem import Problem
 
     problem = Problem(generate_instance(n, density, seed=seed))
@@ -428,9 +427,9 @@ def test_suffix_layers_agree_with_plain_dfs_dp_on_generated_instances(
     search.dive = False
     search.backward_after = 0
     search.layer_slowdown = 1
-    res = search.search(initial_arrangement(problem), deadline=Deadline.after(20))
+    res = search.search(problem.initial_arrangement(), deadline=Deadline.after(20))
     plain = MonotoneSearch(graph, goals, pruning=False).search(
-        initial_arrangement(problem), deadline=Deadline.after(20)
+        problem.initial_arrangement(), deadline=Deadline.after(20)
     )
     assert res.stats["suffix_pruned"] > 0  # instances picked because rule 7 prunes there
     assert res.status == plain.status != "timeout"

@@ -134,7 +134,7 @@ forced precedence (they cannot lead to the goal) and dead states are not expande
 
 Examples
 --------
->>> from rearrange.planners.dp import MonotoneSearch            # doctest: +SKIP
+>>> from rearrange.search.dfs_dp import MonotoneSearch            # doctest: +SKIP
 >>> search = MonotoneSearch(problem.graph(), goals=range(n, 2 * n))  # doctest: +SKIP
 >>> res = search.search()  # plain monotone problem           # doctest: +SKIP
 >>> res = search.search(arr, routes={3: (2 * n,)})  # disc 3 via buffer 2n  # doctest: +SKIP
@@ -149,7 +149,7 @@ from typing import Any, Protocol
 
 from rearrange.bits import bits
 from rearrange.deadline import Deadline
-from rearrange.planners.base import Move
+from rearrange.problem import Move
 
 __all__ = ["MonotoneSearch", "SearchResult"]
 

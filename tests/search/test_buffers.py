@@ -7,14 +7,14 @@ import pytest
 from nm_cases import make, swap
 
 from rearrange.generation import generate_instance, sample_buffers
-from rearrange.planners.buffers import (
+from rearrange.problem import Problem
+from rearrange.search.buffers import (
     BufferTable,
     bits,
     default_buffer_count,
     overlap_masks,
     rank_objects,
 )
-from rearrange.problem import Problem
 
 
 def table_for(inst, extra=None) -> BufferTable:

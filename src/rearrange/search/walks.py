@@ -148,3 +148,10 @@ def candidate_walks(
                 seen_forbidden.add(nxt)
                 queue.append(nxt)
     return out
+
+
+def dependencies(n: int, obj: int, touched: int) -> tuple[set[int], set[int]]:
+    """``(before, after)``: discs that must move before / after ``obj`` for this walk."""
+    before = {j for j in bits(touched & ((1 << n) - 1)) if j != obj}
+    after = {p - n for p in bits(touched >> n << n) if p < 2 * n and p - n != obj}
+    return before, after

@@ -53,7 +53,7 @@ def overlap_masks(problem: Problem, graph: RegionGraph | None = None) -> list[in
 
     Taken from the region graph when given (``q`` overlaps ``p`` when each centre's face is
     covered by the other's circle: the same inflated circles the queries use, and the same
-    rule as :class:`~rearrange.planners.dp.MonotoneSearch`), else from centre distances
+    rule as :class:`~rearrange.search.dfs_dp.MonotoneSearch`), else from centre distances
     below ``2r``.  Poses at one centre overlap each other.
     """
     poses = problem.poses

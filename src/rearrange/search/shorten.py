@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
-from rearrange.planners.base import Move
+from rearrange.problem import Move
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline

@@ -6,15 +6,14 @@ import time
 
 import pytest
 
-from rearrange import examples
+from rearrange import examples, pipeline
 from rearrange.generation import generate_instance
-from rearrange.planners import run
+from rearrange.pipeline import DEFAULT_PLANNER, solve_outcome
 from rearrange.planners.base import PlannerOptionError, PlannerResult, Status
-from rearrange.planners.run import DEFAULT_PLANNER, solve
 
 
 def test_solved_plan_carries_the_statistics() -> None:
-    out = solve(examples.load("l-with-post"), planner="dfs_dp", time_limit=10, seed=3)
+    out = solve_outcome(examples.load("l-with-post"), planner="dfs_dp", time_limit=10, seed=3)
     plan = out.plan
     assert plan.status == "solved"
     assert out.report is not None and out.report.solved
@@ -39,7 +38,7 @@ def test_solved_plan_carries_the_statistics() -> None:
 
 
 def test_infeasible_plan_has_no_moves() -> None:
-    out = solve(examples.load("swap-and-shift"), planner="dfs_dp", time_limit=10)
+    out = solve_outcome(examples.load("swap-and-shift"), planner="dfs_dp", time_limit=10)
     assert out.plan.status == "infeasible"
     assert out.plan.moves == []
     assert out.plan.stats["transfers"] == 0
@@ -54,17 +53,17 @@ def test_default_planner_is_registered() -> None:
 def test_unknown_planner_and_bad_parameters_are_refused() -> None:
     inst = examples.load("l-with-post")
     with pytest.raises(KeyError, match="unknown planner"):
-        solve(inst, planner="nope")
+        solve_outcome(inst, planner="nope")
     with pytest.raises(PlannerOptionError, match="no parameter"):
-        solve(inst, planner="dfs_dp", params={"speed": 3})
+        solve_outcome(inst, planner="dfs_dp", params={"speed": 3})
     with pytest.raises(PlannerOptionError, match="true or false"):
-        solve(inst, planner="dfs_dp", params={"pruning": 3})
+        solve_outcome(inst, planner="dfs_dp", params={"pruning": 3})
     with pytest.raises(PlannerOptionError, match=r"clearing\.attempts must be >= 0"):
-        solve(inst, planner="clearing", params={"attempts": -1})
+        solve_outcome(inst, planner="clearing", params={"attempts": -1})
     with pytest.raises(PlannerOptionError, match=r"clearing\.spots must be an integer"):
-        solve(inst, planner="clearing", params={"spots": 2.5})
+        solve_outcome(inst, planner="clearing", params={"spots": 2.5})
     with pytest.raises(PlannerOptionError, match=r"informed\.clearing_share must be >= 0"):
-        solve(inst, planner="informed", params={"clearing_share": -0.5})
+        solve_outcome(inst, planner="informed", params={"clearing_share": -0.5})
 
 
 def test_planner_exception_becomes_status_error(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -74,7 +73,7 @@ def test_planner_exception_becomes_status_error(monkeypatch: pytest.MonkeyPatch)
         raise RuntimeError("kaput")
 
     monkeypatch.setattr(DfsDp, "plan", boom)
-    out = solve(examples.load("l-with-post"), planner="dfs_dp")
+    out = solve_outcome(examples.load("l-with-post"), planner="dfs_dp")
     assert out.plan.status == "error"
     assert "kaput" in out.plan.stats["message"]
     assert out.plan.moves == []
@@ -93,8 +92,8 @@ def test_a_plan_the_checker_rejects_is_never_solved(monkeypatch: pytest.MonkeyPa
             for m in moves
         ][:1]
 
-    monkeypatch.setattr(run, "realize_moves", wrong)
-    out = solve(inst, planner="dfs_dp")
+    monkeypatch.setattr(pipeline, "realize_moves", wrong)
+    out = solve_outcome(inst, planner="dfs_dp")
     assert out.plan.status == "error"
     assert "checker rejected" in out.plan.stats["message"]
     assert DfsDp.name == "dfs_dp"
@@ -112,7 +111,7 @@ def test_planner_returning_timeout_keeps_a_valid_partial_plan(
         return PlannerResult(Status.TIMEOUT, moves=res.moves[:1], stats=res.stats)
 
     monkeypatch.setattr(DfsDp, "plan", partial)
-    out = solve(examples.load("l-with-post"), planner="dfs_dp")
+    out = solve_outcome(examples.load("l-with-post"), planner="dfs_dp")
     assert out.plan.status == "timeout"
     assert len(out.plan.moves) == 1
     assert out.report is not None and out.report.valid
@@ -125,7 +124,7 @@ def test_time_limit_holds_during_planning(planner: str, params: dict) -> None:
     inst = generate_instance(100, 0.2, seed=17)  # hard: none of them decides it in a second
     limit = 0.5
     t0 = time.perf_counter()
-    out = solve(inst, planner=planner, params=params, time_limit=limit)
+    out = solve_outcome(inst, planner=planner, params=params, time_limit=limit)
     elapsed = time.perf_counter() - t0
     assert out.plan.status == "timeout"
     assert elapsed <= limit + 0.2
@@ -135,12 +134,12 @@ def test_time_limit_holds_during_planning(planner: str, params: dict) -> None:
 def test_time_limit_holds_during_the_graph_build() -> None:
     inst = generate_instance(120, 0.3, seed=1)
     t0 = time.perf_counter()
-    out = solve(inst, planner="dfs_dp", time_limit=0.001)
+    out = solve_outcome(inst, planner="dfs_dp", time_limit=0.001)
     assert time.perf_counter() - t0 <= 0.001 + 0.2
     assert out.plan.status == "timeout"
 
 
 def test_no_time_limit_is_allowed() -> None:
-    out = solve(examples.load("l-with-post"), planner="fmrs", time_limit=None)
+    out = solve_outcome(examples.load("l-with-post"), planner="fmrs", time_limit=None)
     assert out.plan.status == "solved"
     assert "time_limit" not in out.plan.stats

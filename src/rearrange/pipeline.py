@@ -13,9 +13,12 @@ happens into a :class:`~rearrange.plan.Plan` with a status:
 Examples
 --------
 >>> from rearrange import examples
->>> out = solve(examples.load("swap-and-shift"), planner="dfs_dp")  # doctest: +SKIP
->>> out.plan.status                                                  # doctest: +SKIP
+>>> plan = solve(examples.load("swap-and-shift"), planner="dfs_dp")  # doctest: +SKIP
+>>> plan.status                                                       # doctest: +SKIP
 'infeasible'
+
+:func:`solve_outcome` is the same run returning the planner's raw result and the checker's
+report beside the plan (the bench harness and the CLI use it).
 """
 
 from __future__ import annotations
@@ -32,11 +35,11 @@ from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
 from rearrange.planners.base import PlannerResult, Status, get_planner
-from rearrange.planners.buffers import default_buffer_count
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
+from rearrange.search.buffers import default_buffer_count
 
-__all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve"]
+__all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve", "solve_outcome"]
 
 #: The planner ``rearrange solve`` uses when none is named: the strongest one available.
 DEFAULT_PLANNER = "informed"
@@ -62,6 +65,29 @@ def _sampled_buffers(
 
 
 def solve(
+    instance: Instance,
+    planner: str | None = None,
+    *,
+    time_limit: float | None = 30.0,
+    seed: int | None = 0,
+    params: dict[str, Any] | None = None,
+    n_buffers: int | None = None,
+) -> Plan:
+    """Plan ``instance`` and return the checked :class:`~rearrange.plan.Plan` (any status).
+
+    ``planner=None`` is :data:`DEFAULT_PLANNER`.  See :func:`solve_outcome` for the arguments.
+    """
+    return solve_outcome(
+        instance,
+        planner or DEFAULT_PLANNER,
+        params=params,
+        time_limit=time_limit,
+        seed=seed,
+        n_buffers=n_buffers,
+    ).plan
+
+
+def solve_outcome(
     instance: Instance,
     planner: str = DEFAULT_PLANNER,
     params: dict[str, Any] | None = None,

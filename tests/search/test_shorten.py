@@ -6,9 +6,8 @@ import numpy as np
 from nm_cases import swap
 
 from rearrange.deadline import Deadline
-from rearrange.planners.base import Move
-from rearrange.planners.shorten import replay_ok, shorten_moves
-from rearrange.problem import Problem
+from rearrange.problem import Move, Problem
+from rearrange.search.shorten import replay_ok, shorten_moves
 
 
 def _swap_graph():
