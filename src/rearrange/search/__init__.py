@@ -1,0 +1,1 @@
+"""Search engines: the algorithms behind the planner plugins."""

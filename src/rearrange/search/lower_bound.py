@@ -1,0 +1,348 @@
+"""A proven lower bound on the number of transfers of every plan of an instance.
+
+The bound is ``moved + minimum feedback vertex set`` of the dependency graph:
+
+* ``moved``: the discs whose start differs from their goal (farther apart than the instance
+  tolerance): each needs at least one transfer.
+* The *dependency graph* has an edge ``i -> j`` (``i != j``, both moved) when ``i``'s goal disc
+  overlaps ``j``'s start disc, i.e. ``j`` must leave its start before ``i`` can arrive.
+* A *feedback vertex set* (FVS) is a set of discs whose removal leaves the graph acyclic.
+
+Why it is valid
+---------------
+Any sliding plan is also a lifting (overhand) plan, so a bound for lifting bounds sliding
+too; and the argument below only uses where each transfer ends. Take any solved plan and let
+``O`` be the moved discs transferred exactly once. Such a disc's only transfer takes it from
+its start straight to (within the tolerance of) its goal. For an edge ``u -> v`` with both in
+``O``: when ``u`` lands on its goal, ``v`` cannot still stand on its start (the discs would
+overlap), so ``v``'s only transfer came first. Along any cycle inside ``O`` the transfer times
+would decrease strictly all the way round, which is impossible, so ``O`` induces an acyclic
+subgraph and ``F = moved \\ O`` is a feedback vertex set. Every disc of ``F`` is transferred at
+least twice, hence ``transfers >= |moved| + |F| >= |moved| + MFVS``.
+
+Tolerance: the checker allows centres ``>= 2r - tol`` apart and a final centre within ``tol``
+of the goal, so an overlap is only certain when ``|goal_i - start_j| < 2r - 2 tol`` (touching
+is not overlapping); instances with per-disc radii (a future ``radii`` field) use
+``r_i + r_j`` in place of ``2r``.
+
+Computation
+-----------
+The minimum FVS is the sum over the strongly connected components (SCCs) of the graph; a
+single-disc SCC needs nothing. For each other SCC a greedy disjoint-cycle packing gives a lower
+bound and a greedy (then pruned) FVS an upper bound; when they meet the SCC is solved without a
+solver. Otherwise OR-Tools CP-SAT solves the exact model: ``x_v`` (disc removed) and an order
+``pos_v`` with ``pos_u < pos_v`` for every edge ``u -> v`` whose ends are both kept; minimise
+the number removed. The solver runs single-threaded with a fixed seed under one time cap for the
+whole instance; if the cap is hit the proven bound (the solver's best objective bound, rounded
+up, and at least the cycle packing) is reported with ``exact=False``.
+
+References
+----------
+* S. D. Han, N. M. Stiffler, A. Krontiris, K. E. Bekris, J. Yu, "Complexity results and fast
+  methods for optimal tabletop rearrangement with overhand grasps", IJRR 37(13-14), 2018:
+  the dependency graph, and minimum transfers = moved + minimum FVS for lifting.
+* K. Gao, S. W. Feng, B. Huang, J. Yu, "Fast High-Quality Tabletop Rearrangement in Bounded
+  Workspace" (TRLB), ICRA 2022: the same bound for lifting in a bounded workspace.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from rearrange.instance import Instance
+
+__all__ = ["DEFAULT_TIME_LIMIT", "LowerBound", "dependency_graph", "lower_bound"]
+
+#: Seconds CP-SAT may spend on one instance by default (all components together).
+DEFAULT_TIME_LIMIT = 2.0
+
+#: CP-SAT's random seed: the same instance always gets the same answer.
+_SOLVER_SEED = 0
+
+Successors = dict[int, list[int]]
+
+
+@dataclass(frozen=True)
+class LowerBound:
+    """A proven lower bound on the transfers of every plan of an instance.
+
+    ``value = moved + feedback``. ``moved``: discs whose start differs from their goal.
+    ``feedback``: a proven lower bound on the minimum feedback vertex set of the dependency
+    graph, equal to it when ``exact``. ``feedback_set``: the smallest feedback vertex set
+    found (disc indices, sorted): a valid one always, a minimum one when ``exact`` (then
+    ``len(feedback_set) == feedback``). ``seconds``: wall time spent.
+    """
+
+    value: int
+    moved: int
+    feedback: int
+    exact: bool
+    feedback_set: tuple[int, ...]
+    seconds: float
+
+    def as_dict(self) -> dict[str, Any]:
+        """The bound as a JSON-ready dictionary (for ``--json`` and plan stats)."""
+        return {
+            "value": self.value,
+            "moved": self.moved,
+            "feedback": self.feedback,
+            "exact": self.exact,
+            "feedback_set": list(self.feedback_set),
+            "seconds": self.seconds,
+        }
+
+
+def dependency_graph(instance: Instance) -> tuple[list[int], list[tuple[int, int]]]:
+    """The moved discs and the dependency edges ``(i, j)``: ``i``'s goal overlaps ``j``'s start.
+
+    Only moved discs take part (a disc that stays never needs a transfer). Overlap means
+    centres closer than ``r_i + r_j - 2 tol`` (see the module docstring for the ``2 tol``).
+    Edges are sorted.
+    """
+    from scipy.spatial import cKDTree
+
+    starts = np.asarray(instance.starts, dtype=float).reshape(-1, 2)
+    goals = np.asarray(instance.goals, dtype=float).reshape(-1, 2)
+    tol = instance.tolerance
+    radii = np.asarray(_radii(instance), dtype=float)
+    moved = np.flatnonzero(np.hypot(*(goals - starts).T) > tol)
+    if len(moved) < 2:
+        return [int(i) for i in moved], []
+    reach = 2 * float(radii[moved].max())
+    tree = cKDTree(starts[moved])
+    edges: list[tuple[int, int]] = []
+    for a, near in enumerate(tree.query_ball_point(goals[moved], reach)):
+        i = int(moved[a])
+        for b in near:
+            j = int(moved[b])
+            if i == j:
+                continue
+            gap = float(np.hypot(*(goals[i] - starts[j])))
+            if gap < radii[i] + radii[j] - 2 * tol:
+                edges.append((i, j))
+    edges.sort()
+    return [int(i) for i in moved], edges
+
+
+def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> LowerBound:
+    """``moved + minimum feedback vertex set``: no plan of ``instance`` has fewer transfers.
+
+    ``time_limit`` caps the exact solver (seconds, >= 0; 0 uses the greedy bounds only); past
+    it the proven bound is returned with ``exact=False``. Deterministic when exact.
+
+    Examples
+    --------
+    >>> from rearrange import Instance
+    >>> swap = Instance.model_validate({"workspace": {"width": 10, "height": 10}, "radius": 1,
+    ...     "starts": [[3, 5], [7, 5]], "goals": [[7, 5], [3, 5]]})
+    >>> lower_bound(swap).value
+    3
+    """
+    if not (isinstance(time_limit, int | float) and math.isfinite(time_limit) and time_limit >= 0):
+        raise ValueError(f"time_limit must be a finite number of seconds >= 0, got {time_limit!r}")
+    t0 = time.perf_counter()
+    moved, edges = dependency_graph(instance)
+    succ: Successors = {v: [] for v in moved}
+    for i, j in edges:
+        succ[i].append(j)
+    components = sorted(
+        (c for c in _strong_components(moved, edges) if len(c) > 1), key=lambda c: (len(c), c[0])
+    )
+    feedback, chosen, exact = 0, [], True
+    for k, comp in enumerate(components):
+        inside = set(comp)
+        local = {v: [w for w in succ[v] if w in inside] for v in comp}
+        lower = _cycle_packing(comp, local)
+        best = _greedy_fvs(comp, local)
+        if lower < len(best):
+            left = time_limit - (time.perf_counter() - t0)
+            share = left / (len(components) - k)  # unused time passes on to the larger ones
+            lower, best = _exact_fvs(comp, local, lower, best, share)
+        exact = exact and lower == len(best)
+        feedback += lower
+        chosen.extend(best)
+    return LowerBound(
+        value=len(moved) + feedback,
+        moved=len(moved),
+        feedback=feedback,
+        exact=exact,
+        feedback_set=tuple(sorted(chosen)),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+# ------------------------------------------------------------------------ graph helpers
+def _radii(instance: Instance) -> list[float]:
+    """Every disc's radius: the instance's per-disc ``radii`` if it has them, else ``radius``."""
+    radii = getattr(instance, "radii", None)
+    if radii is not None:
+        return [float(r) for r in radii]
+    return [float(instance.radius)] * instance.n
+
+
+def _strong_components(nodes: Sequence[int], edges: Iterable[tuple[int, int]]) -> list[list[int]]:
+    """The strongly connected components of the graph, each a sorted list of disc indices."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    if not nodes:
+        return []
+    index = {v: k for k, v in enumerate(nodes)}
+    pairs = [(index[i], index[j]) for i, j in edges]
+    rows = np.array([p[0] for p in pairs], dtype=np.int64)
+    cols = np.array([p[1] for p in pairs], dtype=np.int64)
+    adj = csr_matrix((np.ones(len(pairs)), (rows, cols)), shape=(len(nodes), len(nodes)))
+    count, labels = connected_components(adj, directed=True, connection="strong")
+    groups: list[list[int]] = [[] for _ in range(count)]
+    for k, label in enumerate(labels):
+        groups[int(label)].append(nodes[k])
+    return sorted((sorted(g) for g in groups), key=lambda g: g[0])
+
+
+def _shortest_cycle(alive: set[int], succ: Successors) -> list[int] | None:
+    """A shortest directed cycle among ``alive`` (ties: smallest start vertex), or ``None``."""
+    best: list[int] | None = None
+    for s in sorted(alive):
+        parent = {s: s}
+        queue = deque([s])
+        found = None
+        while queue and found is None:
+            u = queue.popleft()
+            for w in succ[u]:
+                if w == s:
+                    found = u
+                    break
+                if w in alive and w not in parent:
+                    parent[w] = u
+                    queue.append(w)
+        if found is None:
+            continue
+        cycle = [found]
+        while cycle[-1] != s:
+            cycle.append(parent[cycle[-1]])
+        if best is None or len(cycle) < len(best):
+            best = cycle
+            if len(best) == 2:  # no cycle is shorter
+                break
+    return best
+
+
+def _cycle_packing(nodes: Sequence[int], succ: Successors) -> int:
+    """How many vertex-disjoint cycles a greedy (shortest first) packing finds: FVS >= this."""
+    alive = set(nodes)
+    count = 0
+    while (cycle := _shortest_cycle(alive, succ)) is not None:
+        count += 1
+        alive.difference_update(cycle)
+    return count
+
+
+def _topological_order(alive: set[int], succ: Successors) -> list[int] | None:
+    """The vertices of ``alive`` in an order where every edge goes forward, or ``None``."""
+    indeg = dict.fromkeys(alive, 0)
+    for u in alive:
+        for w in succ[u]:
+            if w in alive:
+                indeg[w] += 1
+    ready = sorted(v for v, d in indeg.items() if d == 0)
+    order: list[int] = []
+    while ready:
+        u = ready.pop()
+        order.append(u)
+        for w in succ[u]:
+            if w in alive:
+                indeg[w] -= 1
+                if indeg[w] == 0:
+                    ready.append(w)
+    return order if len(order) == len(alive) else None
+
+
+def _greedy_fvs(nodes: Sequence[int], succ: Successors) -> list[int]:
+    """A minimal (not always minimum) feedback vertex set, deterministically.
+
+    Repeatedly strips vertices without an incoming or outgoing edge (they lie on no cycle) and
+    removes the vertex with the most in x out edges; then puts back every removed vertex whose
+    return keeps the graph acyclic, last removed first.
+    """
+    pred: Successors = {v: [] for v in nodes}
+    for u in nodes:
+        for w in succ[u]:
+            pred[w].append(u)
+    alive = set(nodes)
+    removed: list[int] = []
+    while True:
+        changed = True
+        while changed:
+            changed = False
+            for v in sorted(alive):
+                if not any(w in alive for w in succ[v]) or not any(w in alive for w in pred[v]):
+                    alive.discard(v)
+                    changed = True
+        if not alive:
+            break
+        v = max(
+            sorted(alive),
+            key=lambda u: sum(w in alive for w in succ[u]) * sum(w in alive for w in pred[u]),
+        )
+        alive.discard(v)
+        removed.append(v)
+    kept = set(nodes) - set(removed)
+    for v in reversed(removed):
+        if _topological_order(kept | {v}, succ) is not None:
+            kept.add(v)
+    return sorted(set(nodes) - kept)
+
+
+def _exact_fvs(
+    nodes: Sequence[int], succ: Successors, lower: int, hint: list[int], seconds: float
+) -> tuple[int, list[int]]:
+    """CP-SAT's minimum FVS of one SCC within ``seconds``: (proven lower bound, best set).
+
+    The lower bound equals ``len(best set)`` when the solver proved optimality.
+    """
+    if seconds <= 0:
+        return lower, hint
+    from ortools.sat.python import cp_model
+
+    model = cp_model.CpModel()
+    top = len(nodes) - 1
+    x = {v: model.new_bool_var(f"x{v}") for v in nodes}
+    pos = {v: model.new_int_var(0, top, f"pos{v}") for v in nodes}
+    for u in nodes:
+        for w in succ[u]:
+            if u < w and u in succ[w]:
+                model.add_bool_or([x[u], x[w]])  # a 2-cycle: redundant, helps propagation
+            model.add(pos[u] + 1 <= pos[w]).only_enforce_if([~x[u], ~x[w]])
+    total = sum(x.values())
+    model.add(total >= lower)
+    model.minimize(total)
+    removed = set(hint)
+    order = _topological_order(set(nodes) - removed, succ) or []
+    rank = {v: k for k, v in enumerate(order)}
+    for v in nodes:
+        model.add_hint(x[v], v in removed)
+        model.add_hint(pos[v], rank.get(v, 0))
+    solver = cp_model.CpSolver()
+    solver.parameters.num_workers = 1
+    solver.parameters.random_seed = _SOLVER_SEED
+    solver.parameters.max_time_in_seconds = seconds
+    status = solver.solve(model)
+    best = hint
+    if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        found = sorted(v for v in nodes if solver.boolean_value(x[v]))
+        if len(found) < len(best):
+            best = found
+        if status == cp_model.OPTIMAL:
+            return len(best), best
+    bound = solver.best_objective_bound
+    if math.isfinite(bound):
+        lower = max(lower, math.ceil(bound - 1e-6))
+    return min(lower, len(best)), best
