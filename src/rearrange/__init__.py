@@ -8,6 +8,7 @@ from rearrange.check import CheckReport, Violation, check_moves, check_plan
 from rearrange.generation import GenerationError, generate_instance, sample_buffers
 from rearrange.instance import Instance, InstanceError, load_instance, parse_instance
 from rearrange.plan import PLAN_FORMAT, Plan, PlanError, PlanMove, load_plan, parse_plan
+from rearrange.search.lower_bound import LowerBound, lower_bound
 
 __version__ = "0.1.0"
 
@@ -20,6 +21,7 @@ __all__ = [
     "GenerationError",
     "Instance",
     "InstanceError",
+    "LowerBound",
     "Plan",
     "PlanError",
     "PlanMove",
@@ -31,6 +33,7 @@ __all__ = [
     "generate_instance",
     "load_instance",
     "load_plan",
+    "lower_bound",
     "parse_instance",
     "parse_plan",
     "sample_buffers",

@@ -15,7 +15,7 @@ try:  # typer >= 0.20 vendors its own copy of click
 except ImportError:  # pragma: no cover - older typer on real click
     from click import exceptions as click_exc
 
-from rearrange.cli import bench, core, render, solve  # noqa: F401  (registers commands)
+from rearrange.cli import bench, bound, core, render, solve  # noqa: F401  (registers commands)
 from rearrange.cli.app import CliError, app, echo_err
 from rearrange.instance import InstanceError
 

@@ -162,7 +162,8 @@ def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> L
         local = {v: [w for w in succ[v] if w in inside] for v in comp}
         lower = _cycle_packing(comp, local)
         best = _greedy_fvs(comp, local)
-        if lower < len(best):
+        if lower < len(best) and time.perf_counter() - t0 < time_limit:
+            _load_solver()  # the first import takes a while: it counts against the cap
             left = time_limit - (time.perf_counter() - t0)
             share = left / (len(components) - k)  # unused time passes on to the larger ones
             lower, best = _exact_fvs(comp, local, lower, best, share)
@@ -301,6 +302,13 @@ def _greedy_fvs(nodes: Sequence[int], succ: Successors) -> list[int]:
     return sorted(set(nodes) - kept)
 
 
+def _load_solver() -> Any:
+    """OR-Tools' CP-SAT module, imported on first use (it takes about a second)."""
+    from ortools.sat.python import cp_model
+
+    return cp_model
+
+
 def _exact_fvs(
     nodes: Sequence[int], succ: Successors, lower: int, hint: list[int], seconds: float
 ) -> tuple[int, list[int]]:
@@ -310,7 +318,7 @@ def _exact_fvs(
     """
     if seconds <= 0:
         return lower, hint
-    from ortools.sat.python import cp_model
+    cp_model = _load_solver()
 
     model = cp_model.CpModel()
     top = len(nodes) - 1

@@ -1,0 +1,57 @@
+"""`rearrange bound`: a proven lower bound on the transfers of every plan of an instance.
+
+Exit codes: 0 success; 2 bad input (unreadable or invalid file, bad --time-limit), with one
+line on stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from rearrange.cli.app import app, fail
+
+
+@app.command()
+def bound(
+    instance: Annotated[
+        Path | None, typer.Argument(help="A rearrangement-instance/1 JSON file.")
+    ] = None,
+    example: Annotated[
+        str | None, typer.Option(help="Use a built-in example instead of a file.")
+    ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON for machines.")] = False,
+    time_limit: Annotated[
+        float,
+        typer.Option("--time-limit", "-t", help="Seconds for the exact solver (0: greedy only)."),
+    ] = 2.0,
+) -> None:
+    """Print moved discs + minimum feedback vertex set: no plan has fewer transfers."""
+    from rearrange import examples
+    from rearrange.instance import load_instance
+    from rearrange.search.lower_bound import lower_bound
+
+    if (instance is None) == (example is None):
+        fail("give either an INSTANCE file or --example NAME")
+    if not (math.isfinite(time_limit) and time_limit >= 0):
+        fail(f"--time-limit must be a finite number of seconds >= 0, got {time_limit:g}")
+    inst = load_instance(instance) if instance is not None else examples.load(example or "")
+    lb = lower_bound(inst, time_limit=time_limit)
+    if as_json:
+        print(json.dumps({"objects": inst.n, **lb.as_dict()}))
+        return
+    if lb.exact:
+        why = "a minimum feedback vertex set of the dependency graph"
+    else:
+        why = (
+            "a proven lower bound on the minimum feedback vertex set, time limit reached; "
+            f"the smallest set found has {len(lb.feedback_set)}"
+        )
+    print(
+        f"lower bound {lb.value} transfers: {lb.moved} of {inst.n} discs move, "
+        f"+ {lb.feedback} ({why}), {lb.seconds:.3f} s"
+    )
