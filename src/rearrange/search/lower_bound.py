@@ -135,8 +135,9 @@ def dependency_graph(instance: Instance) -> tuple[list[int], list[tuple[int, int
 def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> LowerBound:
     """``moved + minimum feedback vertex set``: no plan of ``instance`` has fewer transfers.
 
-    ``time_limit`` caps the exact solver (seconds, >= 0; 0 uses the greedy bounds only); past
-    it the proven bound is returned with ``exact=False``. Deterministic when exact.
+    ``time_limit`` caps the whole computation (seconds, >= 0; 0 uses the greedy bounds only)
+    except the one-time import of OR-Tools; past it the proven bound is returned with
+    ``exact=False``. Deterministic when exact.
 
     Examples
     --------
@@ -148,7 +149,7 @@ def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> L
     """
     if not (isinstance(time_limit, int | float) and math.isfinite(time_limit) and time_limit >= 0):
         raise ValueError(f"time_limit must be a finite number of seconds >= 0, got {time_limit!r}")
-    t0 = time.perf_counter()
+    t0 = budget_start = time.perf_counter()
     moved, edges = dependency_graph(instance)
     succ: Successors = {v: [] for v in moved}
     for i, j in edges:
@@ -162,9 +163,11 @@ def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> L
         local = {v: [w for w in succ[v] if w in inside] for v in comp}
         lower = _cycle_packing(comp, local)
         best = _greedy_fvs(comp, local)
-        if lower < len(best) and time.perf_counter() - t0 < time_limit:
-            _load_solver()  # the first import takes a while: it counts against the cap
-            left = time_limit - (time.perf_counter() - t0)
+        if lower < len(best) and time.perf_counter() - budget_start < time_limit:
+            t_import = time.perf_counter()
+            _load_solver()  # the first import takes a second or more: not held against the cap
+            budget_start += time.perf_counter() - t_import
+            left = time_limit - (time.perf_counter() - budget_start)
             share = left / (len(components) - k)  # unused time passes on to the larger ones
             lower, best = _exact_fvs(comp, local, lower, best, share)
         exact = exact and lower == len(best)
