@@ -9,6 +9,7 @@ from rearrange.generation import GenerationError, generate_instance, sample_buff
 from rearrange.instance import Instance, InstanceError, load_instance, parse_instance
 from rearrange.pipeline import solve
 from rearrange.plan import PLAN_FORMAT, Plan, PlanError, PlanMove, load_plan, parse_plan
+from rearrange.search.lower_bound import LowerBound, lower_bound
 
 __version__ = "0.1.0"
 
@@ -21,6 +22,7 @@ __all__ = [
     "GenerationError",
     "Instance",
     "InstanceError",
+    "LowerBound",
     "Plan",
     "PlanError",
     "PlanMove",
@@ -32,6 +34,7 @@ __all__ = [
     "generate_instance",
     "load_instance",
     "load_plan",
+    "lower_bound",
     "parse_instance",
     "parse_plan",
     "sample_buffers",
