@@ -123,9 +123,9 @@ def solve_outcome(
     report: CheckReport | None = None
     result: PlannerResult
     try:
-        extra = (
-            None if cls.capabilities.monotone_only else _sampled_buffers(instance, n_buffers, rng)
-        )
+        caps = cls.capabilities
+        sample = not caps.monotone_only and caps.candidate_buffers
+        extra = _sampled_buffers(instance, n_buffers, rng) if sample else None
         problem = Problem(instance, extra)
         stats["n_buffers"] = problem.n_poses - 2 * problem.n
         t0 = time.perf_counter()

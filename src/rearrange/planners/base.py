@@ -54,6 +54,12 @@ class Capabilities:
     complete: bool
     optimal: bool
     notes: str = ""
+    #: whether the planner uses candidate buffers sampled before the search (the pipeline
+    #: samples none for planners that choose their buffers during the search)
+    candidate_buffers: bool = True
+    #: whether ``infeasible`` from this planner is a claim about the instance (``False``: it
+    #: never says ``infeasible`` and keeps trying until the deadline)
+    reports_infeasible: bool = True
 
 
 @dataclass

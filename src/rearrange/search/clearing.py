@@ -1,0 +1,577 @@
+"""``clearing``: a greedy search for dense instances that parks discs anywhere in free space.
+
+Why
+---
+At density 0.3 and beyond most discs of a random instance cannot move at all at the start:
+their neighbours leave no passage ``2r`` wide.  Plans then need many buffers, and buffers
+sampled once before the search (what the informed search and the RRT baselines use) are
+rarely where a disc can go when it must make room.  This planner chooses every buffer *when it
+is needed*, among the faces of the region graph of the arrangement at hand: any point of a
+face whose label holds no occupied pose is a legal place to park, and the faces a disc can
+reach are known exactly.
+
+How
+---
+The search works on concrete arrangements (each disc's centre).  At every step it
+
+1. builds the region graph of the current centres, the goals and *spots*: one well-cleared
+   point in each face that is free (or covered only by the disc that would park there),
+   spread at least ``r`` apart, fewest unfinished goals covered first (found in the previous
+   step's graph, whose circles hold every current centre, so one build per step suffices);
+2. tries to finish monotonically from there (:class:`~rearrange.search.dfs_dp.MonotoneSearch`
+   within a small node budget); a plan ends the search;
+3. otherwise measures the *blockage*: for each disc not at its goal, a minimum-constraint
+   walk (:func:`~rearrange.search.walks.min_constraint_walk`) to its goal; the potential sums
+   over those discs 1 + the discs on the walk + half the other unfinished goals on it;
+4. scores every direct move (a disc whose walk is clear goes to its goal; last if its goal
+   lies on another disc's walk, which should pass first) and every parking move (a disc on
+   someone's walk goes to a spot it can reach) by the change of the potential, estimated
+   from the walks (a disc that leaves stops blocking the walks it was on; a spot blocks the
+   walks that pass within ``2r`` of it; the moved disc's own walk is recomputed for the best
+   few), and makes the best move, ties broken by the seeded generator.  Arrangements already
+   visited are not entered again;
+5. on a plateau (``patience`` steps without progress) it *focuses* on one blocked disc: its
+   blockers are parked off its walk one by one and pinned there (walks avoid them), a
+   blocker that cannot reach such a spot gets its own way cleared first (two levels deep),
+   and the disc goes home.
+
+After ``steps_per_n * n`` moves without a plan it restarts from the starts with the
+generator's next draws, until the deadline (or ``attempts`` attempts; 100 without a time
+limit, after which it reports ``infeasible``: not a proof).  The search is *incomplete* and
+not optimal: it is what lets dense instances be solved at all; the informed search hands
+over to it when its own buffers do not suffice.  Moves are
+returned on a :class:`~rearrange.problem.Problem` that holds the parking spots used as extra
+buffers (:attr:`PlannerResult.problem`), so path realization and the exact checker see them.
+With ``shorten`` (the default) the detours the greedy moves leave are merged afterwards
+(:mod:`rearrange.search.shorten`: typically 20 to 40 % fewer transfers at density 0.3).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import shapely
+
+from rearrange.bits import bits
+from rearrange.deadline import Deadline
+from rearrange.geometry.arrangement import RegionGraph
+from rearrange.search.dfs_dp import MonotoneSearch
+from rearrange.search.parking import (
+    ParkedPlan,
+    Place,
+    Step,
+    deep_point,
+    steps_problem,
+    steps_to_moves,
+)
+from rearrange.search.shorten import shorten_moves
+from rearrange.search.walks import min_constraint_walk
+
+if TYPE_CHECKING:
+    from rearrange.instance import Instance
+
+__all__ = ["ClearingOptions", "ClearingSearch", "clearing_plan"]
+
+
+@dataclass
+class _Previous:
+    """The previous step's graph, what is occupied in its pose indices now (and by which
+    disc), its spots, and the pose the moved disc left."""
+
+    graph: RegionGraph
+    occupied: int
+    disc_on: dict[int, int]
+    spots: list[tuple[float, float]]
+    freed: int
+
+
+@dataclass
+class ClearingOptions:
+    """The parameters of :class:`ClearingSearch` (and of the ``clearing`` planner)."""
+
+    steps_per_n: int = 10  # moves per attempt, times n, before a restart
+    monotone_nodes: int = 2000  # node budget of each attempt to finish monotonically
+    spots: int = 0  # parking spots per step (0: max(24, n))
+    refine: int = 8  # parking moves whose own walk is recomputed per step
+    block_weight: float = 1.0  # weight of one blocker in the potential
+    finish_bonus: float = 1.0  # extra reward of a disc reaching its goal
+    goal_weight: float = 0.5  # weight of another unfinished goal on a disc's walk
+    patience: int = 4  # steps without progress before clearing one disc's walk
+    focus_tries: int = 6  # discs tried then, fewest blockers first
+    attempts: int = 0  # attempts before giving up (0: until the deadline; 100 without one)
+    shorten: bool = True  # merge detours afterwards (rearrange.search.shorten)
+
+
+class _Arrangement:
+    """Concrete centres of every disc and the place each stands on."""
+
+    def __init__(self, instance: Instance) -> None:
+        self.n = instance.n
+        goals = np.asarray(instance.goals, dtype=float)
+        self.centres = np.asarray(instance.starts, dtype=float).copy()
+        self.places: list[Place] = [("s", i) for i in range(self.n)]
+        for i in range(self.n):
+            if np.array_equal(self.centres[i], goals[i]):
+                self.places[i] = ("g", i)
+
+    def at_goal(self, i: int) -> bool:
+        return self.places[i] == ("g", i)
+
+    def key(self) -> bytes:
+        """The arrangement's identity: its centres (spots made anew keep their place)."""
+        return np.round(self.centres, 6).tobytes()
+
+    def key_after(self, obj: int, xy) -> bytes:
+        """:meth:`key` once ``obj`` stands at ``xy``."""
+        centres = self.centres.copy()
+        centres[obj] = xy
+        return np.round(centres, 6).tobytes()
+
+
+class ClearingSearch:
+    """The greedy clearing search of the module docstring, over one instance."""
+
+    def __init__(
+        self,
+        instance: Instance,
+        rng: np.random.Generator,
+        deadline: Deadline,
+        options: ClearingOptions | None = None,
+    ) -> None:
+        self.instance = instance
+        self.rng = rng
+        self.deadline = deadline
+        self.opts = opts = options or ClearingOptions()
+        self.n = instance.n
+        self.r = float(instance.radius)
+        self.space = instance.free_space
+        self.goals_xy = np.asarray(instance.goals, dtype=float)
+        self.max_spots = opts.spots or max(24, self.n)
+        # without a deadline a hopeless instance must still end
+        unbounded = not math.isfinite(deadline.at)
+        self.attempts = opts.attempts or (100 if unbounded else 1 << 62)
+        self.spot_xy: list[tuple[float, float]] = []  # every parking spot used, by index
+        self.stats = {"steps": 0, "restarts": 0, "graphs": 0, "monotone_calls": 0}
+
+    # ------------------------------------------------------------------ driver
+    def run(self) -> list[Step] | None:
+        """Moves from the starts to the goals, or ``None`` after :attr:`attempts` attempts.
+
+        Raises ``DeadlineExceeded`` when the deadline passes first.
+        """
+        for _ in range(self.attempts):
+            steps = self._attempt()
+            if steps is not None:
+                return steps
+            self.stats["restarts"] += 1
+        return None
+
+    def _attempt(self) -> list[Step] | None:
+        arr = _Arrangement(self.instance)
+        visited = {arr.key()}
+        steps: list[Step] = []
+        last_obj = -1
+        focus: int | None = None  # the disc whose walk is being cleared, on a plateau
+        pinned: set[int] = set()  # the blockers parked off the focus's walk
+        best = (0, -math.inf)  # (discs at goal, -blockage): the progress made so far
+        since_best = 0
+        prev = None
+        for _ in range(self.opts.steps_per_n * self.n):
+            self.deadline.check()
+            graph, spot_places = self._graph(arr, prev)
+            finish = self._finish(graph, arr, spot_places)
+            if finish is not None:
+                return steps + finish
+            blk = self._walks(graph, arr)
+            if blk is None:
+                return None  # some goal is out of reach whatever the others do
+            potential = blk.total()
+            at_goal = self.n - len(blk.touched)
+            if (at_goal, -potential) > best:
+                best, since_best = (at_goal, -potential), 0
+            else:
+                since_best += 1
+            move = None
+            if focus is None and since_best >= self.opts.patience:
+                since_best = 0
+                for j in self._focus_order(blk)[: self.opts.focus_tries]:
+                    move = self._focus_move(graph, arr, spot_places, blk, j, set())
+                    if move is not None:
+                        focus, pinned = j, set()
+                        break
+            elif focus is not None:
+                move = self._focus_move(graph, arr, spot_places, blk, focus, pinned)
+            if focus is not None:
+                if move is None or move[0] == focus:
+                    focus = None  # done, or stuck: back to the greedy moves
+                else:
+                    pinned.add(move[0])
+            if move is None:
+                move = self._choose(graph, arr, spot_places, blk, visited, last_obj)
+            if move is None:
+                return None
+            obj, pose = move
+            n = self.n
+            disc_on = {i: i for i in range(n) if i != obj}
+            disc_on[pose] = obj
+            occupied = ((1 << n) - 1) & ~(1 << obj) | (1 << pose)
+            prev = _Previous(graph, occupied, disc_on, spot_places, obj)
+            dst = self._place_of(pose, spot_places)
+            steps.append(Step(obj, arr.places[obj], dst))
+            arr.places[obj] = dst
+            arr.centres[obj] = self._xy(dst)
+            visited.add(arr.key())
+            last_obj = obj
+            self.stats["steps"] += 1
+        return None
+
+    # ------------------------------------------------------------------ places and graphs
+    def _xy(self, place: Place) -> np.ndarray:
+        kind, i = place
+        if kind == "s":
+            return np.asarray(self.instance.starts[i], dtype=float)
+        if kind == "g":
+            return self.goals_xy[i]
+        return np.asarray(self.spot_xy[i], dtype=float)
+
+    def _place_of(self, pose: int, spot_places: list[tuple[float, float]]) -> Place:
+        n = self.n
+        if n <= pose < 2 * n:
+            return ("g", pose - n)
+        self.spot_xy.append(spot_places[pose - 2 * n])
+        return ("b", len(self.spot_xy) - 1)
+
+    def _graph(
+        self, arr: _Arrangement, prev: _Previous | None
+    ) -> tuple[RegionGraph, list[tuple[float, float]]]:
+        """The region graph of the current centres (poses ``0..n-1``), the goals and spots.
+
+        After the first step the spots come from the previous step's graph (its circles hold
+        every current centre, so one build per step suffices): the old spots still clear,
+        plus new ones in the faces the moved disc has just left.
+        """
+        n = self.n
+        base = np.vstack([arr.centres, self.goals_xy])
+        if prev is None:
+            first = RegionGraph.build(self.space, base, self.r, self.deadline)
+            self.stats["graphs"] += 1
+            spots = self._spots(first, (1 << n) - 1, {i: i for i in range(n)}, arr, [], -1)
+        else:
+            kept = [p for p in prev.spots if self._spot_ok(p, arr.centres)]
+            spots = self._spots(prev.graph, prev.occupied, prev.disc_on, arr, kept, prev.freed)
+        self.stats["graphs"] += 1
+        poses = np.vstack([base, np.asarray(spots, dtype=float).reshape(-1, 2)])
+        return RegionGraph.build(self.space, poses, self.r, self.deadline), spots
+
+    def _spot_ok(self, p: tuple[float, float], centres: np.ndarray) -> bool:
+        """Clear of every disc, or inside one disc's circle but not on top of it."""
+        d = np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
+        near = d < 2 * self.r * (1 + 1e-3)
+        return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * self.r)
+
+    def _spots(
+        self,
+        graph: RegionGraph,
+        occupied: int,
+        disc_on: dict[int, int],
+        arr: _Arrangement,
+        kept: list[tuple[float, float]],
+        freed: int,
+    ) -> list[tuple[float, float]]:
+        """Parking spots: ``kept`` plus a well-cleared point in faces at most one disc covers.
+
+        Only faces covered by pose ``freed`` are looked at when it is given (``>= 0``).  Faces
+        covering fewer unfinished goals, then fewer poses, come first; each gives its pole of
+        inaccessibility, kept when :meth:`_spot_ok` and at least ``r`` from the other spots.
+        """
+        n = self.n
+        unfinished_goals = sum(1 << (n + i) for i in range(n) if not arr.at_goal(i))
+        cands = [
+            ((label & unfinished_goals).bit_count(), label.bit_count(), f)
+            for f, label in enumerate(graph.labels)
+            if (freed < 0 or (label >> freed) & 1) and (label & occupied).bit_count() <= 1
+        ]
+        cands.sort()
+        chosen = list(kept)
+        for _, _, f in cands:
+            if len(chosen) >= self.max_spots:
+                break
+            self.deadline.check()
+            poly = graph.face_polygon(f)
+            if poly.is_empty or poly.area <= 0:
+                continue
+            p = deep_point(poly, self.r)
+            if p is None or not self.space.contains(shapely.Point(p)):
+                continue
+            if any(math.hypot(p[0] - x, p[1] - y) < self.r for x, y in chosen):
+                continue
+            if self._spot_ok(p, arr.centres):
+                chosen.append(p)
+        return chosen
+
+    # ------------------------------------------------------------------ one step
+    def _finish(
+        self, graph: RegionGraph, arr: _Arrangement, spot_places: list[tuple[float, float]]
+    ) -> list[Step] | None:
+        """Monotone moves from here to the goals, when a small search finds them."""
+        n = self.n
+        current = [n + i if arr.at_goal(i) else i for i in range(n)]
+        search = MonotoneSearch(graph, [n + i for i in range(n)])
+        self.stats["monotone_calls"] += 1
+        res = search.search(current, deadline=self.deadline, max_nodes=self.opts.monotone_nodes)
+        if res.status == "timeout":
+            self.deadline.check()
+        if not res.solved:
+            return None
+        out = []
+        for m in res.moves or []:
+            src = arr.places[m.obj] if m.src < n else self._place_of(m.src, spot_places)
+            out.append(Step(m.obj, src, self._place_of(m.dst, spot_places)))
+        return out
+
+    def _walks(self, graph: RegionGraph, arr: _Arrangement) -> _Blockage | None:
+        """Every unfinished disc's minimum-constraint walk home, or ``None`` if one has none.
+
+        Walks count the other discs and the other unfinished goals alike, so they avoid the
+        places that will be taken later as well as those taken now.
+        """
+        n = self.n
+        occupied = (1 << n) - 1
+        unfinished = [j for j in range(n) if not arr.at_goal(j)]
+        goals = sum(1 << (n + j) for j in unfinished)
+        out = _Blockage(occupied, goals, self.opts.block_weight, self.opts.goal_weight)
+        for j in unfinished:
+            found = min_constraint_walk(graph, j, n + j, out.counted(j), deadline=self.deadline)
+            if found is None:
+                return None
+            out.touched[j] = found[1]
+        return out
+
+    def _focus_order(self, blk: _Blockage) -> list[int]:
+        """The blocked discs, fewest blockers first (ties: the seeded generator)."""
+        stuck = [j for j in blk.touched if blk.blocked(j)]
+        keys = {j: (blk.blocked(j).bit_count(), self.rng.random()) for j in stuck}
+        return sorted(stuck, key=keys.__getitem__)
+
+    def _parking(
+        self,
+        graph: RegionGraph,
+        arr: _Arrangement,
+        n_spots: int,
+        blk: _Blockage,
+        movers: set[int],
+        avoid: int = 0,
+    ) -> list[tuple[float, int, int]]:
+        """Scored parking moves ``(score, disc, spot pose)`` of ``movers``, best first.
+
+        Spots on the poses of ``avoid`` are left out.  The moved disc's own walk from the
+        spot is recomputed for the :attr:`refine` best rough scores.
+        """
+        n = self.n
+        spot_mask = (((1 << n_spots) - 1) << (2 * n)) & ~avoid
+        rough: list[tuple[float, int, int]] = []
+        for k in movers:
+            reach = graph.reachable_poses(k, blk.occupied & ~(1 << k)) & spot_mask
+            own = -blk.cost(k) if k in blk.touched else 1.0  # its own walk, found below
+            for c in bits(reach):
+                noise = 0.1 * self.rng.random()
+                rough.append((blk.others_change(k, c) + own + noise, k, c))
+        rough.sort()
+        out = []
+        for score, k, c in rough[: self.opts.refine]:
+            found = min_constraint_walk(graph, c, n + k, blk.counted(k), deadline=self.deadline)
+            if found is not None:
+                out.append((score + blk.walk_cost(found[1], k), k, c))
+        out.sort()
+        return out
+
+    def _choose(
+        self,
+        graph: RegionGraph,
+        arr: _Arrangement,
+        spot_places: list[tuple[float, float]],
+        blk: _Blockage,
+        visited: set[bytes],
+        last_obj: int,
+    ) -> tuple[int, int] | None:
+        """The greedy move ``(object, destination pose)`` that most lowers the potential."""
+        n = self.n
+        options: list[tuple[float, int, int]] = []
+        for j in blk.touched:
+            if blk.blocked(j) == 0 and graph.query(j, n + j, blk.occupied & ~(1 << j)).ok:
+                gain = blk.others_change(j, n + j)
+                # A goal on another disc's walk is taken last: that disc should pass first.
+                score = (
+                    gain - blk.cost(j) - 1.0 - self.opts.finish_bonus if gain <= 0 else 10.0 + gain
+                )
+                options.append((score + 0.1 * self.rng.random(), j, n + j))
+        movers = set()
+        for j in blk.touched:
+            movers.update(bits(blk.blocked(j)))
+        movers.discard(last_obj)
+        if not movers:  # only goals stand in the way: park an unfinished disc
+            movers = set(blk.touched) - {last_obj}
+        options += self._parking(graph, arr, len(spot_places), blk, movers)
+        options.sort()
+        for _, k, pose in options:
+            xy = self.goals_xy[k] if pose < 2 * n else spot_places[pose - 2 * n]
+            if arr.key_after(k, xy) not in visited:
+                return k, pose
+        return None
+
+    def _focus_move(
+        self,
+        graph: RegionGraph,
+        arr: _Arrangement,
+        spot_places: list[tuple[float, float]],
+        blk: _Blockage,
+        j: int,
+        pinned: set[int],
+    ) -> tuple[int, int] | None:
+        """The next move that clears disc ``j``'s walk home (``j``'s own move once clear).
+
+        Blockers parked for ``j`` are *pinned*: walks are searched around them (their poses
+        are forbidden), so each parking shortens the list of discs still in the way.  A
+        blocker that cannot reach any spot off the walk gets its own way to such a spot
+        cleared first (:meth:`_clear`, two levels deep).
+        """
+        if j not in blk.touched:
+            return None
+        return self._clear(graph, arr, len(spot_places), blk, j, None, 0, pinned, 0)
+
+    def _clear(
+        self,
+        graph: RegionGraph,
+        arr: _Arrangement,
+        n_spots: int,
+        blk: _Blockage,
+        x: int,
+        targets: int | None,
+        avoid: int,
+        pinned: set[int],
+        depth: int,
+    ) -> tuple[int, int] | None:
+        """A move towards bringing disc ``x`` home (``targets`` None) or to one of the spot
+        poses in ``targets``, with walks around the pinned discs and the spots off ``avoid``."""
+        n = self.n
+        forbidden = sum(1 << k for k in pinned)
+        others = blk.occupied & ~(1 << x)
+        counted = blk.counted(x) & ~forbidden
+        if targets is None:
+            found = min_constraint_walk(graph, x, n + x, counted, forbidden, deadline=self.deadline)
+            dest = n + x
+        else:
+            found, dest = None, -1
+            for c in list(bits(targets))[: self.opts.refine]:
+                w = min_constraint_walk(graph, x, c, counted, forbidden, deadline=self.deadline)
+                if w is not None and (
+                    found is None or (w[1] & others).bit_count() < (found[1] & others).bit_count()
+                ):
+                    found, dest = w, c
+        if found is None:
+            return None
+        touched = found[1]
+        blockers = touched & others & ~forbidden
+        if blockers == 0:
+            return (x, dest) if graph.query(x, dest, others).ok else None
+        movers = set(bits(blockers)) - pinned
+        options = self._parking(graph, arr, n_spots, blk, movers, avoid=avoid | touched)
+        if options:
+            return options[0][1], options[0][2]
+        if depth >= 2:
+            return None
+        spot_mask = ((1 << n_spots) - 1) << (2 * n)
+        free_spots = spot_mask & ~(avoid | touched)
+        for b in sorted(movers):
+            move = self._clear(
+                graph, arr, n_spots, blk, b, free_spots, avoid | touched, pinned | {x}, depth + 1
+            )
+            if move is not None:
+                return move
+        return None
+
+
+class _Blockage:
+    """The potential of an arrangement: per unfinished disc, what its walk home passes.
+
+    A walk's cost is ``block_weight`` per disc standing on it plus ``goal_weight`` per other
+    unfinished goal on it (a place that will be taken).  The potential is the sum over the
+    unfinished discs of ``1 + cost``.
+    """
+
+    def __init__(self, occupied: int, goals: int, block_weight: float, goal_weight: float):
+        self.occupied = occupied  # poses 0..n-1: every disc's current place
+        self.goals = goals  # goal poses of the unfinished discs
+        self.n = occupied.bit_length()
+        self.w = block_weight
+        self.w_goal = goal_weight
+        self.touched: dict[int, int] = {}  # unfinished disc -> poses its walk passes
+
+    def counted(self, j: int) -> int:
+        """The poses a walk of disc ``j`` counts: the other discs and other unfinished goals."""
+        return (self.occupied | self.goals) & ~(1 << j) & ~(1 << (self.n + j))
+
+    def blocked(self, j: int) -> int:
+        return self.touched[j] & self.occupied & ~(1 << j)
+
+    def walk_cost(self, touched: int, j: int) -> float:
+        n = self.n
+        discs = (touched & self.occupied & ~(1 << j)).bit_count()
+        goals = (touched & self.goals & ~(1 << (n + j))).bit_count()
+        return self.w * discs + self.w_goal * goals
+
+    def cost(self, j: int) -> float:
+        return self.walk_cost(self.touched[j], j)
+
+    def total(self) -> float:
+        return sum(1 + self.cost(j) for j in self.touched)
+
+    def others_change(self, k: int, new_pose: int) -> float:
+        """Change of the other discs' walk costs when disc ``k`` moves to ``new_pose``."""
+        n = self.n
+        home = new_pose == n + k
+        leaves_goal = k not in self.touched  # it stands on its goal now
+        change = 0.0
+        for j, t in self.touched.items():
+            if j == k:
+                continue
+            change += self.w * (((t >> new_pose) & 1) - ((t >> k) & 1))
+            if home:  # its goal was counted as a place to be taken; now a disc stands there
+                change -= self.w_goal * ((t >> (n + k)) & 1)
+            if leaves_goal:
+                change += self.w_goal * ((t >> (n + k)) & 1)
+        return change
+
+
+def clearing_plan(
+    instance: Instance,
+    deadline: Deadline,
+    rng: np.random.Generator,
+    options: ClearingOptions | None = None,
+) -> ParkedPlan:
+    """Run :class:`ClearingSearch`; the result carries the problem with its parking spots."""
+    search = ClearingSearch(instance, rng, deadline, options)
+    found = search.run()
+    if found is None:
+        return ParkedPlan(
+            None,
+            None,
+            dict(search.stats),
+            f"no plan in {search.attempts} attempts (an incomplete search: not a proof)",
+        )
+    steps = found
+    problem = steps_problem(instance, search.spot_xy)
+    moves = steps_to_moves(instance, steps)
+    stats = {**search.stats, "spots_used": len(search.spot_xy), "transfers_found": len(moves)}
+    if search.opts.shorten and moves:
+        # at most a third of the time left: the paths and the checker come after
+        budget = Deadline(min(deadline.at, time.perf_counter() + deadline.remaining() / 3))
+        t0 = time.perf_counter()
+        start = problem.initial_arrangement()
+        moves = shorten_moves(problem.graph(deadline), start, moves, budget)
+        stats["shorten_seconds"] = time.perf_counter() - t0
+    return ParkedPlan(moves, problem, stats)
