@@ -29,6 +29,7 @@ __all__ = [
 from rearrange.planners import (
     brute_force,  # noqa: F401
     clearing,  # noqa: F401
+    dense,  # noqa: F401
     dfs_dp,  # noqa: F401
     edfs_dp,  # noqa: F401
     fmrs,  # noqa: F401

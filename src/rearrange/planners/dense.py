@@ -1,0 +1,59 @@
+"""``dense``: plans for dense instances (density 0.3-0.4) moving each disc about once or twice.
+
+The engine is :mod:`rearrange.search.dense`: an arrival order from the walk dependencies
+chosen with CP-SAT (fewest discs parked), executed with parking spots chosen lazily in the free
+faces of the current arrangement, forward and backward, then shortened.  Options are
+:class:`~rearrange.search.dense.driver.DenseOptions` (validated when the planner is made).
+The search is incomplete: it never reports ``infeasible``, only ``timeout`` without a plan.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from rearrange.planners.base import (
+    Capabilities,
+    Planner,
+    PlannerOptionError,
+    PlannerResult,
+    Status,
+    register,
+)
+from rearrange.search.dense import DenseOptions, dense_plan
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from rearrange.deadline import Deadline
+    from rearrange.problem import Problem
+
+__all__ = ["DensePlanner"]
+
+
+@register
+class DensePlanner(Planner):
+    """Order from the dependency structure, buffers allocated lazily, both directions."""
+
+    name = "dense"
+    summary = "dense instances: CP-SAT arrival order, lazy parking spots, forward + backward"
+    capabilities = Capabilities(
+        monotone_only=False,
+        complete=False,
+        optimal=False,
+        notes="buffers chosen during the search, not sampled; never reports infeasible",
+        candidate_buffers=False,
+        reports_infeasible=False,
+    )
+    Options = DenseOptions
+
+    def __init__(self, **params) -> None:
+        try:
+            super().__init__(**params)
+        except ValueError as err:
+            raise PlannerOptionError(str(err)) from None
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        found = dense_plan(problem.instance, deadline, rng, self.options)
+        if found.moves is None:
+            return PlannerResult(Status.TIMEOUT, stats=found.stats, message=found.message)
+        return PlannerResult(Status.SOLVED, found.moves, stats=found.stats, problem=found.problem)

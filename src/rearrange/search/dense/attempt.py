@@ -1,0 +1,295 @@
+"""One attempt of the dense search: execute an arrival order, parking only who is in the way.
+
+For each disc of the order (not yet home) a *turn*: on the region graph of the current
+centres, the goals and spot candidates (:class:`~rearrange.search.dense.spots.SpotMaker`)
+
+1. find its minimum-constraint walk home, never through discs already home when possible;
+2. make room for every disc standing on that walk: it goes home at once when its goal is off
+   the walk and no walk still needed passes its goal, else to the best-scored spot it can
+   reach that is off the walk; a disc that cannot reach any gets its own way to a spot
+   cleared first (two levels deep), the discs of the chain staying put;
+3. the disc goes home.
+
+A disc parked during a turn goes home when its own turn comes.  A turn that fails sends its
+disc behind the next one; an attempt fails when every remaining disc fails in a row or the
+step budget is spent.  Every move is a query on the exact region graph of the arrangement at
+that moment, so the path realization afterwards cannot fail.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import shapely
+
+from rearrange.geometry.arrangement import RegionGraph
+from rearrange.search.dense.spots import SpotMaker
+from rearrange.search.parking import Place, Step
+from rearrange.search.walks import min_constraint_walk
+
+if TYPE_CHECKING:
+    from rearrange.deadline import Deadline
+    from rearrange.instance import Instance
+    from rearrange.search.dense.order import Dependencies
+
+__all__ = ["Attempt", "AttemptResult"]
+
+
+@dataclass
+class AttemptResult:
+    """The steps of a successful attempt and the spots they use (by ``("b", k)`` index)."""
+
+    steps: list[Step]
+    spots: list[tuple[float, float]]
+    graphs: int
+
+
+class Attempt:
+    """One execution of an arrival order on ``instance`` (see the module docstring)."""
+
+    def __init__(
+        self,
+        instance: Instance,
+        deps: Dependencies,
+        first_graph: RegionGraph,
+        rng: np.random.Generator,
+        deadline: Deadline,
+        max_spots: int,
+        steps_per_n: int = 4,
+        noise: float = 0.0,
+    ) -> None:
+        self.instance = instance
+        self.n = n = instance.n
+        self.r = float(instance.radius)
+        self.deps = deps
+        self.rng = rng
+        self.deadline = deadline
+        self.noise = noise
+        self.max_steps = steps_per_n * n + 10
+        self.starts = np.asarray(instance.starts, dtype=float).reshape(-1, 2)
+        self.goals = np.asarray(instance.goals, dtype=float).reshape(-1, 2)
+        self.centres = self.starts.copy()
+        self.places: list[Place] = [("s", i) for i in range(n)]
+        for i in range(n):
+            if np.array_equal(self.starts[i], self.goals[i]):
+                self.places[i] = ("g", i)
+        self.spot_xy: list[tuple[float, float]] = []
+        self._spot_index: dict[tuple[float, float], int] = {}
+        self.steps: list[Step] = []
+        self.maker = SpotMaker(instance.free_space, self.r, max_spots)
+        self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
+        for i, goals in deps.goals_on_walk.items():
+            for j in goals:
+                self.waiting_on_goal[j].add(i)
+        self.graphs = 0
+        self.displaced = [0] * n  # times each disc was moved off its goal again
+        # the first turn's graph: spot candidates found in the starts-and-goals graph
+        self.cands: list[tuple[float, float]] = []
+        self.pose_of = list(range(n))
+        self._rebuild(first_graph)
+
+    # ------------------------------------------------------------------ state
+    def at_goal(self, i: int) -> bool:
+        return self.places[i] == ("g", i)
+
+    def _unfinished(self) -> list[int]:
+        return [j for j in range(self.n) if not self.at_goal(j)]
+
+    def _occupied(self, excl: int = -1) -> int:
+        mask = 0
+        for j, p in enumerate(self.pose_of):
+            if j != excl:
+                mask |= 1 << p
+        return mask
+
+    def _rebuild(self, prev: RegionGraph) -> None:
+        """The graph of the next turn: current centres, goals, spot candidates from ``prev``."""
+        n = self.n
+        occupied = self._occupied()
+        unfinished_goals = sum(1 << (n + j) for j in self._unfinished())
+        self.cands = self.maker.candidates(
+            prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
+        )
+        poses = np.vstack([self.centres, self.goals, np.asarray(self.cands).reshape(-1, 2)])
+        self.graph = RegionGraph.build(
+            self.instance.free_space, poses, self.r, deadline=self.deadline
+        )
+        self.graphs += 1
+        self.pose_of = list(range(n))
+        self.spot_mask = ((1 << len(self.cands)) - 1) << (2 * n)
+        self._walk_lines = None
+
+    def _move(self, d: int, pose: int) -> None:
+        n = self.n
+        if pose == n + d:
+            dst: Place = ("g", d)
+            xy = self.goals[d]
+        else:
+            xy = self.cands[pose - 2 * n]
+            key = (round(xy[0], 9), round(xy[1], 9))
+            k = self._spot_index.get(key)
+            if k is None:
+                k = self._spot_index[key] = len(self.spot_xy)
+                self.spot_xy.append(xy)
+            dst = ("b", k)
+        self.steps.append(Step(d, self.places[d], dst))
+        self.places[d] = dst
+        self.centres[d] = xy
+        self.pose_of[d] = pose
+        self._walk_lines = None
+
+    # ------------------------------------------------------------------ the run
+    def run(self, order: list[int]) -> AttemptResult | None:
+        """The steps bringing every disc home in about ``order``, or ``None``."""
+        queue = [d for d in order if not self.at_goal(d)]
+        queue += [d for d in self._unfinished() if d not in queue]
+        stalls = 0
+        while queue:
+            self.deadline.check()
+            i = queue.pop(0)
+            if self.at_goal(i):
+                continue
+            home = {j for j in range(self.n) if self.at_goal(j)}
+            before = len(self.steps)
+            ok = self._turn(i)
+            if len(self.steps) > before:
+                self._rebuild(self.graph)
+            if len(self.steps) > self.max_steps:
+                return None
+            displaced = [j for j in home if not self.at_goal(j) and j not in queue]
+            for j in displaced:
+                self.displaced[j] += 1
+            queue[0:0] = displaced
+            if ok:
+                stalls = 0
+                continue
+            stalls += 1
+            if stalls > len(queue) + 1:
+                return None
+            queue.insert(min(1, len(queue)), i)
+        return AttemptResult(self.steps, self.spot_xy, self.graphs)
+
+    # ------------------------------------------------------------------ one turn
+    def _home_mask(self, chain: set[int]) -> int:
+        """Poses that walks must not enter: discs home, and the discs of the chain."""
+        mask = 0
+        for j in range(self.n):
+            if self.at_goal(j) or j in chain:
+                mask |= 1 << self.pose_of[j]
+        return mask
+
+    def _walk(self, d: int, dst: int, chain: set[int]) -> tuple[tuple[int, ...], int] | None:
+        g = self.graph
+        occ = self._occupied(d)
+        forbid = self._home_mask(chain) & ~(1 << self.pose_of[d])
+        found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
+        if found is None:
+            # through discs already home, but never one displaced before (no ping-pong)
+            keep = chain | {j for j in range(self.n) if self.displaced[j] and self.at_goal(j)}
+            forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
+            found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
+        return found
+
+    def _mask_of(self, discs: set[int]) -> int:
+        mask = 0
+        for j in discs:
+            mask |= 1 << self.pose_of[j]
+        return mask
+
+    def _blockers(self, d: int, touched: int) -> list[int]:
+        return [j for j in range(self.n) if j != d and (touched >> self.pose_of[j]) & 1]
+
+    def _turn(self, i: int) -> bool:
+        n = self.n
+        for _ in range(3):
+            found = self._walk(i, n + i, {i})
+            if found is None:
+                return False
+            touched = found[1]
+            blockers = self._blockers(i, touched)
+            if not blockers:
+                if self.graph.query(self.pose_of[i], n + i, self._occupied(i)).ok:
+                    self._move(i, n + i)
+                    return True
+                return False
+            for b in blockers:
+                if (touched >> self.pose_of[b]) & 1 and not self._make_room(b, touched, {i}, 0):
+                    return False
+        return False
+
+    def _may_go_home(self, b: int, avoid: int, chain: set[int]) -> bool:
+        n = self.n
+        if (avoid >> (n + b)) & 1:
+            return False
+        waiting = self.waiting_on_goal[b] - chain - {b}
+        return not any(not self.at_goal(k) for k in waiting)
+
+    def _lines(self) -> shapely.Geometry | None:
+        """The walks still needed, as straight lines from each unfinished disc to its goal."""
+        if self._walk_lines is None:
+            segs = [
+                (tuple(self.centres[j]), tuple(self.goals[j]))
+                for j in self._unfinished()
+                if not np.array_equal(self.centres[j], self.goals[j])
+            ]
+            self._walk_lines = shapely.MultiLineString(segs) if segs else shapely.Point()
+        return self._walk_lines
+
+    def _spot_order(self, b: int, spots: list[int]) -> list[int]:
+        n = self.n
+        goals_left = np.asarray(
+            [self.goals[j] for j in self._unfinished() if j != b], dtype=float
+        ).reshape(-1, 2)
+        lines = self._lines()
+        here = self.centres[b]
+        scored = []
+        for s in spots:
+            p = np.asarray(self.cands[s - 2 * n])
+            cost = self.maker.score(p, goals_left, lines, here)
+            if self.noise:
+                cost += self.noise * float(self.rng.random())
+            scored.append((cost, s))
+        scored.sort()
+        return [s for _, s in scored]
+
+    def _make_room(self, b: int, avoid: int, chain: set[int], depth: int) -> bool:
+        """Move disc ``b`` off the poses of ``avoid`` (home or to a spot), the chain staying."""
+        n, g = self.n, self.graph
+        occ = self._occupied(b)
+        src = self.pose_of[b]
+        if self._may_go_home(b, avoid, chain) and g.query(src, n + b, occ).ok:
+            self._move(b, n + b)
+            return True
+        reach = g.reachable_poses(src, occ) & self.spot_mask & ~avoid
+        if reach:
+            spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (reach >> p) & 1]
+            best = self._spot_order(b, spots)[0]
+            if g.query(src, best, occ).ok:
+                self._move(b, best)
+                return True
+        if depth >= 2:
+            return False
+        free = self.spot_mask & ~avoid & ~occ
+        spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (free >> p) & 1]
+        for t in self._spot_order(b, spots)[:3]:
+            self.deadline.check()
+            found = self._walk(b, t, chain | {b})
+            if found is None:
+                continue
+            touched = found[1]
+            sub = self._blockers(b, touched)
+            if any(s in chain for s in sub):
+                continue
+            wider = avoid | touched | (1 << t)
+            for s in sub:
+                if (touched >> self.pose_of[s]) & 1 and not self._make_room(
+                    s, wider, chain | {b}, depth + 1
+                ):
+                    return False
+            if g.query(self.pose_of[b], t, self._occupied(b)).ok:
+                self._move(b, t)
+                return True
+            return False
+        return False

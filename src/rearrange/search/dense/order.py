@@ -1,0 +1,169 @@
+"""An arrival order for the dense search: fewest discs parked, from the dependency structure.
+
+Every disc ``i`` not at its goal gets a minimum-constraint walk from its start to its goal on
+the region graph of the starts and goals (:func:`~rearrange.search.walks.min_constraint_walk`,
+counting every other start and goal).  The walk gives two kinds of dependency:
+
+* *start* dependencies ``j -> i``: the walk (or ``i``'s goal itself) enters ``j``'s start
+  disc, so ``j`` must leave before ``i`` arrives: ``j`` goes home first, or is *parked*;
+* *goal* dependencies ``i -> j``: the walk enters ``j``'s goal disc, so ``i`` should arrive
+  before ``j`` does (otherwise ``j`` would stand in its way).
+
+:func:`arrival_order` chooses positions with OR-Tools CP-SAT minimising the discs parked plus
+the goal dependencies broken (each costs about one extra transfer): the lifting planner's
+"fewest running buffers" idea with walk dependencies for sliding.  Ties (and the solver's
+fallback when OR-Tools is missing or out of time) go to the *assembly rank*: discs whose goal
+lies on fewer other walks, then nearer the workspace boundary, come first.
+
+References
+----------
+* K. Gao, S. W. Feng, B. Huang, J. Yu, "Fast High-Quality Tabletop Rearrangement in Bounded
+  Workspace" (TRLB), ICRA 2022: a primitive plan from the dependency graph, then lazy buffers.
+* S. D. Han et al., "Complexity results and fast methods for optimal tabletop rearrangement
+  with overhand grasps", IJRR 2018: the dependency graph and its feedback vertex sets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rearrange.bits import bits
+from rearrange.search.walks import min_constraint_walk
+
+if TYPE_CHECKING:
+    from rearrange.deadline import Deadline
+    from rearrange.geometry.arrangement import RegionGraph
+
+__all__ = ["Dependencies", "arrival_order", "walk_dependencies"]
+
+
+@dataclass
+class Dependencies:
+    """Walk dependencies of the discs not at their goal (see the module docstring)."""
+
+    discs: list[int]
+    #: disc i -> the discs whose start i's walk enters (they must leave before i arrives)
+    starts_on_walk: dict[int, set[int]] = field(default_factory=dict)
+    #: disc i -> the discs whose goal i's walk enters (i should arrive before them)
+    goals_on_walk: dict[int, set[int]] = field(default_factory=dict)
+    #: disc i -> the faces of its walk (for keeping parking spots away from it)
+    walks: dict[int, tuple[int, ...]] = field(default_factory=dict)
+
+
+def walk_dependencies(
+    graph: RegionGraph, n: int, unfinished: list[int], deadline: Deadline
+) -> Dependencies:
+    """Each unfinished disc's minimum-constraint walk home on ``graph`` (poses: starts, goals)."""
+    every = (1 << (2 * n)) - 1
+    deps = Dependencies(list(unfinished))
+    for i in unfinished:
+        counted = every & ~(1 << i) & ~(1 << (n + i))
+        found = min_constraint_walk(graph, i, n + i, counted, deadline=deadline)
+        if found is None:
+            deps.starts_on_walk[i], deps.goals_on_walk[i], deps.walks[i] = set(), set(), ()
+            continue
+        walk, touched = found
+        deps.walks[i] = walk
+        deps.starts_on_walk[i] = {j for j in bits(touched & ((1 << n) - 1)) if j != i}
+        deps.goals_on_walk[i] = {p - n for p in bits(touched >> n << n) if p < 2 * n} - {i}
+    return deps
+
+
+def _rank(deps: Dependencies, goals: np.ndarray, bounds: tuple[float, float, float, float]):
+    """Assembly rank: goals on fewer other walks first, then goals nearer the boundary."""
+    on_walks = dict.fromkeys(deps.discs, 0)
+    for i in deps.discs:
+        for j in deps.goals_on_walk[i]:
+            if j in on_walks:
+                on_walks[j] += 1
+    x0, y0, x1, y1 = bounds
+    rank = {}
+    for i in deps.discs:
+        x, y = goals[i]
+        wall = min(x - x0, x1 - x, y - y0, y1 - y)
+        rank[i] = (on_walks[i], wall)
+    return rank
+
+
+def arrival_order(
+    deps: Dependencies,
+    goals: np.ndarray,
+    bounds: tuple[float, float, float, float],
+    time_limit: float,
+    seed: int = 0,
+) -> tuple[list[int], set[int]]:
+    """``(order, parked)``: the discs in arrival order and those expected to be parked.
+
+    CP-SAT (single-threaded, seeded, within ``time_limit`` seconds) when OR-Tools is
+    available, else the assembly rank with the greedy repair of :func:`_greedy_order`.
+    """
+    rank = _rank(deps, goals, bounds)
+    by_rank = sorted(deps.discs, key=lambda i: (rank[i], i))
+    if len(by_rank) <= 1 or time_limit <= 0:
+        return _greedy_order(deps, by_rank)
+    try:
+        from ortools.sat.python import cp_model
+    except ImportError:  # pragma: no cover - OR-Tools is a dependency
+        return _greedy_order(deps, by_rank)
+    discs = by_rank
+    index = {d: k for k, d in enumerate(discs)}
+    m = len(discs)
+    model = cp_model.CpModel()
+    pos = {d: model.NewIntVar(0, m - 1, f"pos{d}") for d in discs}
+    model.AddAllDifferent(list(pos.values()))
+    parked = {d: model.NewBoolVar(f"park{d}") for d in discs}
+    penalties = []
+    for i in discs:
+        for j in deps.starts_on_walk[i]:
+            if j in index:  # j leaves before i arrives, or j is parked
+                model.Add(pos[j] < pos[i]).OnlyEnforceIf(parked[j].Not())
+        for j in deps.goals_on_walk[i]:
+            if j in index and i not in deps.starts_on_walk.get(j, ()):
+                broken = model.NewBoolVar(f"late{i}_{j}")
+                model.Add(pos[i] < pos[j]).OnlyEnforceIf(broken.Not())
+                penalties.append(broken)
+    # the rank as a tiny tie-break: earlier rank, earlier position
+    scale = 4 * m * m
+    tie = sum((m - index[d]) * pos[d] for d in discs)  # small: at most m^3 / 2
+    model.Minimize(scale * m * (sum(parked.values()) + sum(penalties)) - tie)
+    hint = _greedy_order(deps, by_rank)
+    for k, d in enumerate(hint[0]):
+        model.AddHint(pos[d], k)
+        model.AddHint(parked[d], d in hint[1])
+    solver = cp_model.CpSolver()
+    solver.parameters.max_time_in_seconds = float(time_limit)
+    solver.parameters.num_workers = 1
+    solver.parameters.random_seed = int(seed)
+    status = solver.Solve(model)
+    if status not in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        return hint
+    order = sorted(discs, key=lambda d: solver.Value(pos[d]))
+    return order, {d for d in discs if solver.Value(parked[d])}
+
+
+def _greedy_order(deps: Dependencies, by_rank: list[int]) -> tuple[list[int], set[int]]:
+    """A topological order of the start dependencies, parking a disc to break each cycle.
+
+    Repeatedly places the best-ranked disc whose start dependencies are all placed or
+    parked; when none is, parks the unplaced disc that most others wait for.
+    """
+    placed: list[int] = []
+    parked: set[int] = set()
+    left = list(by_rank)
+    while left:
+        ready = [i for i in left if all(j in parked or j in placed for j in deps.starts_on_walk[i])]
+        if ready:
+            placed.append(ready[0])
+            left.remove(ready[0])
+            continue
+        waits = {j: 0 for j in left}
+        for i in left:
+            for j in deps.starts_on_walk[i]:
+                if j in waits and j not in parked:
+                    waits[j] += 1
+        j = max(left, key=lambda d: (waits[d] if d not in parked else -1, -by_rank.index(d)))
+        parked.add(j)
+    return placed, parked
