@@ -145,7 +145,7 @@ class Attempt:
         """The steps bringing every disc home in about ``order``, or ``None``."""
         queue = [d for d in order if not self.at_goal(d)]
         queue += [d for d in self._unfinished() if d not in queue]
-        stalls = 0
+        failed: set[int] = set()  # discs whose turn failed since the last move
         while queue:
             self.deadline.check()
             i = queue.pop(0)
@@ -154,8 +154,10 @@ class Attempt:
             home = {j for j in range(self.n) if self.at_goal(j)}
             before = len(self.steps)
             ok = self._turn(i)
-            if len(self.steps) > before:
+            moved = len(self.steps) > before
+            if moved:
                 self._rebuild(self.graph)
+                failed.clear()
             if len(self.steps) > self.max_steps:
                 return None
             displaced = [j for j in home if not self.at_goal(j) and j not in queue]
@@ -163,12 +165,13 @@ class Attempt:
                 self.displaced[j] += 1
             queue[0:0] = displaced
             if ok:
-                stalls = 0
                 continue
-            stalls += 1
-            if stalls > len(queue) + 1:
+            failed.add(i)
+            # behind the next disc that may still succeed; none left: the attempt fails
+            nxt = next((k for k, d in enumerate(queue) if d not in failed), None)
+            if nxt is None:
                 return None
-            queue.insert(min(1, len(queue)), i)
+            queue.insert(nxt + 1, i)
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
     # ------------------------------------------------------------------ one turn
@@ -189,6 +192,9 @@ class Attempt:
             # through discs already home, but never one displaced before (no ping-pong)
             keep = chain | {j for j in range(self.n) if self.displaced[j] and self.at_goal(j)}
             forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
+            found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
+        if found is None:  # last resort: through any disc but those of the chain
+            forbid = self._mask_of(chain) & ~(1 << self.pose_of[d])
             found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
         return found
 
