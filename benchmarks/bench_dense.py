@@ -1,0 +1,105 @@
+"""Benchmark: dense instances (issue 12), ``dense`` vs ``informed`` vs ``clearing``.
+
+Cells of density and size; per cell ``--per-cell`` random instances drawn as
+``rearrange generate`` draws them (:func:`rearrange.generation.generate_instance`, 1000 x 1000,
+seeds 0, 1, ...), every planner on the same instances with seed 0 and one time limit.  Each
+instance's lower bound (:func:`rearrange.search.lower_bound.lower_bound`: moved discs + a
+minimum feedback vertex set) is computed once.  Reported per cell and planner: solved %, mean
+transfers / lower bound over the solved runs, the worst ratio, and the median time (unsolved
+runs count as the limit).  The table goes to stdout.
+
+Goals (issue 12): D = 0.225, n = 30-50: 100 %, <= 1.10; D = 0.3, n = 30, 50: 100 %, <= 1.5,
+median <= 10 s at n = 50; D = 0.35, n = 30, 40: 100 %, <= 2.0; D = 0.4, n = 20, 30: >= 95 %,
+<= 3.0.
+
+Run:  ``python benchmarks/bench_dense.py`` (20 per cell, 60 s: many hours on 2 cores), or
+``--quick`` (4 per cell, 30 s), ``--cells 0.3:30,0.4:20``, ``--planners dense``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+from rearrange.generation import generate_instance
+from rearrange.pipeline import solve_outcome
+from rearrange.search.lower_bound import lower_bound
+
+CELLS = [
+    (0.225, 30),
+    (0.225, 40),
+    (0.225, 50),
+    (0.3, 30),
+    (0.3, 50),
+    (0.35, 30),
+    (0.35, 40),
+    (0.4, 20),
+    (0.4, 30),
+]
+PLANNERS = ["dense", "informed", "clearing"]
+
+
+def parse_cells(text: str) -> list[tuple[float, int]]:
+    cells = []
+    for part in text.split(","):
+        try:
+            d, n = part.split(":")
+            cells.append((float(d), int(n)))
+        except ValueError:
+            raise SystemExit(f"--cells: expected DENSITY:N[,DENSITY:N...], got {part!r}") from None
+    return cells
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="4 instances per cell, 30 s limit")
+    ap.add_argument("--per-cell", type=int, default=None)
+    ap.add_argument("--limit", type=float, default=None, help="seconds per run")
+    ap.add_argument("--cells", type=parse_cells, default=None, help="e.g. 0.3:30,0.4:20")
+    ap.add_argument("--planners", default=",".join(PLANNERS))
+    args = ap.parse_args(argv)
+    per_cell = args.per_cell or (4 if args.quick else 20)
+    limit = args.limit or (30.0 if args.quick else 60.0)
+    cells = args.cells or CELLS
+    planners = [p for p in args.planners.split(",") if p]
+    print(f"# bench_dense: {per_cell} per cell, {limit:g} s limit, seed 0", flush=True)
+    print("| D | n | planner | solved | transfers / LB (mean, max) | median s | first plan s |")
+    print("|---|---|---|---|---|---|---|", flush=True)
+    for density, n in cells:
+        instances = [generate_instance(n, density, seed=s) for s in range(per_cell)]
+        bounds = [lower_bound(inst).value for inst in instances]
+        for planner in planners:
+            ratios, times, firsts = [], [], []
+            solved = 0
+            for inst, lb in zip(instances, bounds, strict=True):
+                t0 = time.perf_counter()
+                out = solve_outcome(inst, planner=planner, time_limit=limit, seed=0)
+                took = time.perf_counter() - t0
+                ok = out.plan.status == "solved"
+                solved += ok
+                times.append(took if ok else limit)
+                if ok:
+                    ratios.append(out.plan.stats["transfers"] / max(lb, 1))
+                    first = out.plan.stats.get("first_plan_seconds")
+                    if first is not None:
+                        firsts.append(first)
+                print(
+                    f"  # D={density} n={n} {planner}: {out.plan.status} "
+                    f"{out.plan.stats['transfers']} transfers, LB {lb}, {took:.1f} s",
+                    file=sys.stderr,
+                    flush=True,
+                )
+            ratio = f"{statistics.mean(ratios):.2f}, {max(ratios):.2f}" if ratios else "-"
+            first = f"{statistics.median(firsts):.1f}" if firsts else "-"
+            print(
+                f"| {density} | {n} | {planner} | {100 * solved / per_cell:.0f} % | {ratio} "
+                f"| {statistics.median(times):.1f} | {first} |",
+                flush=True,
+            )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
