@@ -1,0 +1,46 @@
+"""The ``dense`` planner: checked plans on dense random instances, seeds, limits, options."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from rearrange.generation import generate_instance
+from rearrange.pipeline import solve_outcome
+from rearrange.planners.base import PlannerOptionError, get_planner
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.3, 0), (12, 0.35, 1), (10, 0.4, 2)])
+def test_dense_random_instances_give_checked_plans(n, density, seed):
+    inst = generate_instance(n, density, seed=seed)
+    out = solve_outcome(inst, planner="dense", time_limit=40, seed=seed)
+    assert out.plan.status == "solved", out.plan.stats.get("message")
+    assert out.report.valid and out.report.solved
+    assert out.plan.stats["transfers"] >= out.plan.stats["lower_bound"]
+    assert out.plan.stats["n_buffers"] == 0  # no sampled candidate buffers
+
+
+def test_same_seed_same_plan():
+    inst = generate_instance(10, 0.3, seed=3)
+    a = solve_outcome(inst, planner="dense", time_limit=None, seed=5).plan
+    b = solve_outcome(inst, planner="dense", time_limit=None, seed=5).plan
+    assert a.status == "solved" and a.moves == b.moves
+
+
+def test_the_time_limit_holds_and_no_plan_is_a_timeout():
+    inst = generate_instance(40, 0.35, seed=0)
+    t0 = time.perf_counter()
+    out = solve_outcome(inst, planner="dense", time_limit=1.0, seed=0)
+    assert time.perf_counter() - t0 <= 1.0 + 0.5
+    assert out.plan.status in ("timeout", "solved")  # never infeasible
+
+
+def test_capabilities_say_no_sampled_buffers_and_no_infeasible():
+    caps = get_planner("dense").capabilities
+    assert not caps.candidate_buffers and not caps.reports_infeasible
+
+
+def test_bad_option_is_a_planner_option_error():
+    with pytest.raises(PlannerOptionError):
+        get_planner("dense")(attempts=-2)
