@@ -146,6 +146,7 @@ class Attempt:
         queue = [d for d in order if not self.at_goal(d)]
         queue += [d for d in self._unfinished() if d not in queue]
         failed: set[int] = set()  # discs whose turn failed since the last move
+        self._seen = {np.round(self.centres, 6).tobytes()}
         while queue:
             self.deadline.check()
             i = queue.pop(0)
@@ -158,6 +159,10 @@ class Attempt:
             if moved:
                 self._rebuild(self.graph)
                 failed.clear()
+                key = np.round(self.centres, 6).tobytes()
+                if key in self._seen:
+                    return None  # going round in circles
+                self._seen.add(key)
             if len(self.steps) > self.max_steps:
                 return None
             displaced = [j for j in home if not self.at_goal(j) and j not in queue]
@@ -193,8 +198,9 @@ class Attempt:
             keep = chain | {j for j in range(self.n) if self.displaced[j] and self.at_goal(j)}
             forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
             found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
-        if found is None:  # last resort: through any disc but those of the chain
-            forbid = self._mask_of(chain) & ~(1 << self.pose_of[d])
+        if found is None:  # last resort: through discs home, but none displaced twice
+            keep = chain | {j for j in range(self.n) if self.displaced[j] > 1 and self.at_goal(j)}
+            forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
             found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
         return found
 

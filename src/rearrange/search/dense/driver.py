@@ -188,7 +188,13 @@ def dense_plan(
             stats["attempts"] += 1
             if best.moves is not None:
                 since_plan += 1
-            res = attempt.run(d.order)
+            order = d.order
+            if noise:  # later attempts: the order locally shuffled too
+                jitter = rng.normal(0.0, 1.5 * noise, len(order))
+                order = [
+                    x for _, x in sorted(zip(np.arange(len(order)) + jitter, order, strict=True))
+                ]
+            res = attempt.run(order)
             stats["graphs"] += attempt.graphs
             if res is None:
                 continue
