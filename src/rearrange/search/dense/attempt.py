@@ -158,11 +158,10 @@ class Attempt:
             moved = len(self.steps) > before
             if moved:
                 self._rebuild(self.graph)
-                failed.clear()
                 key = np.round(self.centres, 6).tobytes()
-                if key in self._seen:
-                    return None  # going round in circles
-                self._seen.add(key)
+                if key not in self._seen:  # progress (a failed turn's parking may help)
+                    self._seen.add(key)
+                    failed.clear()
             if len(self.steps) > self.max_steps:
                 return None
             displaced = [j for j in home if not self.at_goal(j) and j not in queue]

@@ -76,7 +76,7 @@ class DenseOptions:
     steps_per_n: int = 4
     noise: float = 0.5
     shorten: bool = True
-    reserve: float = 0.08
+    reserve: float = 0.12
 
     def __post_init__(self) -> None:
         for name in ("attempts", "spots", "steps_per_n"):
@@ -151,7 +151,7 @@ def dense_plan(
     n = instance.n
     inner = deadline
     if math.isfinite(deadline.at):
-        reserve = min(0.3 * deadline.remaining(), 0.5 + opts.reserve * n)
+        reserve = min(0.3 * deadline.remaining(), 1.0 + opts.reserve * n)
         inner = Deadline(deadline.at - reserve, deadline.started)
     stats: dict[str, Any] = {"attempts": 0, "forward_plans": 0, "backward_plans": 0, "graphs": 0}
     best = _Best()
