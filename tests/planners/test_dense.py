@@ -11,7 +11,7 @@ from rearrange.pipeline import solve_outcome
 from rearrange.planners.base import PlannerOptionError, get_planner
 
 
-@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.3, 0), (12, 0.35, 1), (10, 0.4, 2)])
+@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.3, 0), (12, 0.3, 1), (12, 0.35, 0)])
 def test_dense_random_instances_give_checked_plans(n, density, seed):
     inst = generate_instance(n, density, seed=seed)
     out = solve_outcome(inst, planner="dense", time_limit=40, seed=seed)

@@ -57,7 +57,7 @@ class Attempt:
         rng: np.random.Generator,
         deadline: Deadline,
         max_spots: int,
-        steps_per_n: int = 4,
+        steps_per_n: int = 6,
         noise: float = 0.0,
     ) -> None:
         self.instance = instance
@@ -84,6 +84,8 @@ class Attempt:
             for j in goals:
                 self.waiting_on_goal[j].add(i)
         self.graphs = 0
+        self.home_slack = 1
+        self.rollback = False
         self.displaced = [0] * n  # times each disc was moved off its goal again
         # the first turn's graph: spot candidates found in the starts-and-goals graph
         self.cands: list[tuple[float, float]] = []
@@ -154,7 +156,10 @@ class Attempt:
                 continue
             home = {j for j in range(self.n) if self.at_goal(j)}
             before = len(self.steps)
+            saved = self._save() if self.rollback else None
             ok = self._turn(i)
+            if not ok and saved is not None:
+                self._restore(saved)  # a failed turn leaves no trace
             moved = len(self.steps) > before
             if moved:
                 self._rebuild(self.graph)
@@ -178,6 +183,24 @@ class Attempt:
             queue.insert(nxt + 1, i)
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
+    def _save(self) -> tuple:
+        return (
+            self.centres.copy(),
+            list(self.places),
+            len(self.steps),
+            list(self.pose_of),
+            len(self.spot_xy),
+            dict(self._spot_index),
+        )
+
+    def _restore(self, saved: tuple) -> None:
+        centres, places, n_steps, pose_of, n_spots, index = saved
+        self.centres, self.places, self.pose_of = centres, places, pose_of
+        del self.steps[n_steps:]
+        del self.spot_xy[n_spots:]
+        self._spot_index = index
+        self._walk_lines = None
+
     # ------------------------------------------------------------------ one turn
     def _home_mask(self, chain: set[int]) -> int:
         """Poses that walks must not enter: discs home, and the discs of the chain."""
@@ -188,20 +211,27 @@ class Attempt:
         return mask
 
     def _walk(self, d: int, dst: int, chain: set[int]) -> tuple[tuple[int, ...], int] | None:
+        """Disc ``d``'s walk to pose ``dst`` entering few discs, never the chain's.
+
+        Discs already home are avoided when possible; otherwise the walk through the fewest
+        of them is taken (first never through one displaced before: no ping-pong; then never
+        through one displaced twice).
+        """
         g = self.graph
+        own = ~(1 << self.pose_of[d])
         occ = self._occupied(d)
-        forbid = self._home_mask(chain) & ~(1 << self.pose_of[d])
+        forbid = self._home_mask(chain) & own
         found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
-        if found is None:
-            # through discs already home, but never one displaced before (no ping-pong)
-            keep = chain | {j for j in range(self.n) if self.displaced[j] and self.at_goal(j)}
-            forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
-            found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
-        if found is None:  # last resort: through discs home, but none displaced twice
-            keep = chain | {j for j in range(self.n) if self.displaced[j] > 1 and self.at_goal(j)}
-            forbid = self._mask_of(keep) & ~(1 << self.pose_of[d])
-            found = min_constraint_walk(g, self.pose_of[d], dst, occ, forbid, self.deadline)
-        return found
+        if found is not None:
+            return found
+        home = self._home_mask(set()) & own
+        for times in (1, 2):
+            keep = chain | {j for j in range(self.n) if self.displaced[j] >= times}
+            forbid = self._mask_of(keep) & own
+            found = min_constraint_walk(g, self.pose_of[d], dst, home, forbid, self.deadline)
+            if found is not None:
+                return found
+        return None
 
     def _mask_of(self, discs: set[int]) -> int:
         mask = 0
@@ -235,7 +265,7 @@ class Attempt:
         if (avoid >> (n + b)) & 1:
             return False
         waiting = self.waiting_on_goal[b] - chain - {b}
-        return not any(not self.at_goal(k) for k in waiting)
+        return sum(not self.at_goal(k) for k in waiting) <= self.home_slack
 
     def _lines(self) -> shapely.Geometry | None:
         """The walks still needed, as straight lines from each unfinished disc to its goal."""

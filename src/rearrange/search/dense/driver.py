@@ -73,7 +73,7 @@ class DenseOptions:
     backward: bool = True
     order_seconds: float = 1.0
     spots: int = 0
-    steps_per_n: int = 4
+    steps_per_n: int = 6
     noise: float = 0.5
     shorten: bool = True
     reserve: float = 0.12
@@ -131,7 +131,7 @@ def _direction(instance: Instance, deadline: Deadline, seconds: float) -> _Direc
     unfinished = [i for i in range(n) if not np.array_equal(starts[i], goals[i])]
     deps = walk_dependencies(graph, n, unfinished, deadline)
     x0, y0, x1, y1 = instance.free_space.bounds
-    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), min(seconds, deadline.remaining()))
+    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds)
     return _Direction(instance, graph, deps, order, parked)
 
 
@@ -155,7 +155,7 @@ def dense_plan(
         inner = Deadline(deadline.at - reserve, deadline.started)
     stats: dict[str, Any] = {"attempts": 0, "forward_plans": 0, "backward_plans": 0, "graphs": 0}
     best = _Best()
-    bound = lower_bound(instance, time_limit=min(1.0, 0.05 * max(inner.remaining(), 0.0)))
+    bound = lower_bound(instance, time_limit=1.0)
     stats["lower_bound"] = bound.value
     directions: list[_Direction] = []
     try:

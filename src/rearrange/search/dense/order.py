@@ -49,6 +49,8 @@ class Dependencies:
     starts_on_walk: dict[int, set[int]] = field(default_factory=dict)
     #: disc i -> the discs whose goal i's walk enters (i should arrive before them)
     goals_on_walk: dict[int, set[int]] = field(default_factory=dict)
+    #: disc i -> the discs whose start disc covers i's goal (they must leave before i arrives)
+    on_goal: dict[int, set[int]] = field(default_factory=dict)
     #: disc i -> the faces of its walk (for keeping parking spots away from it)
     walks: dict[int, tuple[int, ...]] = field(default_factory=dict)
 
@@ -59,7 +61,11 @@ def walk_dependencies(
     """Each unfinished disc's minimum-constraint walk home on ``graph`` (poses: starts, goals)."""
     every = (1 << (2 * n)) - 1
     deps = Dependencies(list(unfinished))
+    starts = (1 << n) - 1
     for i in unfinished:
+        face = graph.pose_face[n + i]
+        cover = graph.labels[face] & starts if face >= 0 else 0
+        deps.on_goal[i] = {j for j in bits(cover) if j != i}
         counted = every & ~(1 << i) & ~(1 << (n + i))
         found = min_constraint_walk(graph, i, n + i, counted, deadline=deadline)
         if found is None:
@@ -97,7 +103,7 @@ def arrival_order(
 ) -> tuple[list[int], set[int]]:
     """``(order, parked)``: the discs in arrival order and those expected to be parked.
 
-    CP-SAT (single-threaded, seeded, within ``time_limit`` seconds) when OR-Tools is
+    CP-SAT (single-threaded, seeded, ``time_limit`` deterministic seconds) when OR-Tools is
     available, else the assembly rank with the greedy repair of :func:`_greedy_order`.
     """
     rank = _rank(deps, goals, bounds)
@@ -117,24 +123,33 @@ def arrival_order(
     parked = {d: model.NewBoolVar(f"park{d}") for d in discs}
     penalties = []
     for i in discs:
-        for j in deps.starts_on_walk[i]:
-            if j in index:  # j leaves before i arrives, or j is parked
+        for j in deps.on_goal[i]:
+            if j in index:  # j stands on i's goal: it leaves before i arrives, or is parked
                 model.Add(pos[j] < pos[i]).OnlyEnforceIf(parked[j].Not())
+        # the walk's other dependencies are soft: the walk may change on the way
+        for j in deps.starts_on_walk[i] - deps.on_goal[i]:
+            if j in index:
+                late = model.NewBoolVar(f"stays{j}_{i}")
+                model.Add(pos[j] < pos[i]).OnlyEnforceIf(late.Not(), parked[j].Not())
+                penalties.append(late)
         for j in deps.goals_on_walk[i]:
-            if j in index and i not in deps.starts_on_walk.get(j, ()):
+            if j in index and i not in deps.on_goal.get(j, ()):
                 broken = model.NewBoolVar(f"late{i}_{j}")
                 model.Add(pos[i] < pos[j]).OnlyEnforceIf(broken.Not())
                 penalties.append(broken)
     # the rank as a tiny tie-break: earlier rank, earlier position
     scale = 4 * m * m
     tie = sum((m - index[d]) * pos[d] for d in discs)  # small: at most m^3 / 2
-    model.Minimize(scale * m * (sum(parked.values()) + sum(penalties)) - tie)
+    model.Minimize(scale * m * (2 * sum(parked.values()) + sum(penalties)) - tie)
     hint = _greedy_order(deps, by_rank)
     for k, d in enumerate(hint[0]):
         model.AddHint(pos[d], k)
         model.AddHint(parked[d], d in hint[1])
     solver = cp_model.CpSolver()
-    solver.parameters.max_time_in_seconds = float(time_limit)
+    # a deterministic work limit: the same instance gets the same order on any machine load;
+    # the wall-clock cap (three times as long) only guards the caller's deadline
+    solver.parameters.max_deterministic_time = float(time_limit)
+    solver.parameters.max_time_in_seconds = 10.0 * float(time_limit)
     solver.parameters.num_workers = 1
     solver.parameters.random_seed = int(seed)
     status = solver.Solve(model)
