@@ -131,7 +131,8 @@ def _direction(instance: Instance, deadline: Deadline, seconds: float) -> _Direc
     unfinished = [i for i in range(n) if not np.array_equal(starts[i], goals[i])]
     deps = walk_dependencies(graph, n, unfinished, deadline)
     x0, y0, x1, y1 = instance.free_space.bounds
-    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds)
+    wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
+    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall)
     return _Direction(instance, graph, deps, order, parked)
 
 
@@ -155,7 +156,8 @@ def dense_plan(
         inner = Deadline(deadline.at - reserve, deadline.started)
     stats: dict[str, Any] = {"attempts": 0, "forward_plans": 0, "backward_plans": 0, "graphs": 0}
     best = _Best()
-    bound = lower_bound(instance, time_limit=1.0)
+    cap = 1.0 if not math.isfinite(inner.at) else min(1.0, 0.05 * max(inner.remaining(), 0.0))
+    bound = lower_bound(instance, time_limit=cap)
     stats["lower_bound"] = bound.value
     directions: list[_Direction] = []
     try:

@@ -25,6 +25,7 @@ References
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -38,6 +39,8 @@ if TYPE_CHECKING:
     from rearrange.geometry.arrangement import RegionGraph
 
 __all__ = ["Dependencies", "arrival_order", "walk_dependencies"]
+
+_CP_MODEL = "ortools.sat.python.cp_model"
 
 
 @dataclass
@@ -100,16 +103,21 @@ def arrival_order(
     bounds: tuple[float, float, float, float],
     time_limit: float,
     seed: int = 0,
+    wall_limit: float | None = None,
 ) -> tuple[list[int], set[int]]:
     """``(order, parked)``: the discs in arrival order and those expected to be parked.
 
     CP-SAT (single-threaded, seeded, ``time_limit`` deterministic seconds) when OR-Tools is
     available, else the assembly rank with the greedy repair of :func:`_greedy_order`.
+    ``wall_limit`` caps the solver's wall-clock seconds (a caller's deadline): hitting it
+    is the one way the order can depend on the machine's speed.
     """
     rank = _rank(deps, goals, bounds)
     by_rank = sorted(deps.discs, key=lambda i: (rank[i], i))
-    if len(by_rank) <= 1 or time_limit <= 0:
+    if len(by_rank) <= 1 or time_limit <= 0 or (wall_limit is not None and wall_limit <= 0):
         return _greedy_order(deps, by_rank)
+    if wall_limit is not None and wall_limit < 2.0 and _CP_MODEL not in sys.modules:
+        return _greedy_order(deps, by_rank)  # importing OR-Tools alone can take seconds
     try:
         from ortools.sat.python import cp_model
     except ImportError:  # pragma: no cover - OR-Tools is a dependency
@@ -149,7 +157,8 @@ def arrival_order(
     # a deterministic work limit: the same instance gets the same order on any machine load;
     # the wall-clock cap (three times as long) only guards the caller's deadline
     solver.parameters.max_deterministic_time = float(time_limit)
-    solver.parameters.max_time_in_seconds = 10.0 * float(time_limit)
+    wall = 10.0 * float(time_limit) if wall_limit is None else min(10.0 * time_limit, wall_limit)
+    solver.parameters.max_time_in_seconds = max(wall, 0.0)
     solver.parameters.num_workers = 1
     solver.parameters.random_seed = int(seed)
     status = solver.Solve(model)
