@@ -163,8 +163,6 @@ def dense_plan(
     try:
         directions.append(_direction(instance, inner, opts.order_seconds))
         stats["order_parked"] = len(directions[0].parked)
-        if opts.backward:
-            directions.append(_direction(swapped(instance), inner, opts.order_seconds))
         since_plan = 0
         k = 0
         while True:
@@ -173,9 +171,11 @@ def dense_plan(
                 break
             if best.moves is not None and len(best.moves) <= bound.value:
                 break
+            if opts.backward and len(directions) == 1 and k == 1:  # made when first needed
+                directions.append(_direction(swapped(instance), inner, opts.order_seconds))
             d = directions[k % len(directions)]
             backward = d.instance is not instance
-            noise = 0.0 if k < len(directions) else opts.noise
+            noise = 0.0 if k < (2 if opts.backward else 1) else opts.noise
             attempt = Attempt(
                 d.instance,
                 d.deps,
