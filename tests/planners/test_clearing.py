@@ -38,8 +38,8 @@ def test_touching_rows_are_solved():
 @pytest.mark.parametrize(
     ("n", "density", "seeds"),
     # at 0.35, seed 1 (two discs that must swap through a gap) is left to the benchmark; at
-    # 0.3, n = 20, seed 0 times out since the pipeline samples no candidate buffers for clearing (its
-    # random draws changed)
+    # 0.3, n = 20, seed 0 times out since the pipeline samples no candidate buffers for
+    # clearing (its random draws changed)
     [(10, 0.3, [0, 1, 2]), (14, 0.3, [0, 1, 2]), (20, 0.3, [1, 2]), (12, 0.35, [0, 2])],
 )
 def test_dense_random_instances_give_checked_plans(n, density, seeds):
