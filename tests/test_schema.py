@@ -25,7 +25,10 @@ def test_committed_schema_equals_generated(kind: str) -> None:
 def test_schemas_require_the_format_and_forbid_unknown_fields() -> None:
     inst = json_schema("instance")
     assert inst["required"][0] == "format"
-    assert inst["properties"]["format"]["const"] == "rearrangement-instance/1"
+    assert inst["properties"]["format"]["enum"] == [
+        "rearrangement-instance/1",
+        "rearrangement-instance/2",
+    ]
     assert inst["additionalProperties"] is False
     plan = json_schema("plan")
     assert plan["properties"]["format"]["const"] == "rearrangement-plan/1"

@@ -1,7 +1,8 @@
-"""Rearrangement instances: the ``rearrangement-instance/1`` format, its validation and geometry.
+"""Rearrangement instances: the ``rearrangement-instance/1`` and ``/2`` formats and geometry.
 
-An instance is a workspace (a rectangle or a polygon with holes), a disc radius, and the start
-and goal centres of every disc, plus optional candidate buffer centres.  Loading validates
+An instance is a workspace (a rectangle or a polygon with holes), a disc radius (``/1``) or one
+radius per disc (``/2``, see :mod:`rearrange.radii`), and the start and goal centres of every
+disc, plus optional candidate buffer centres.  Loading validates
 everything and raises :class:`InstanceError` with a message that names the offending field,
 disc or pair, so that a user never sees a traceback for a bad file.
 """
@@ -22,11 +23,18 @@ from pydantic import (
     Field,
     ValidationError,
     field_validator,
+    model_serializer,
     model_validator,
 )
+from pydantic.json_schema import SkipJsonSchema
 from shapely.geometry import Polygon, box
 
+from rearrange import radii as _radii
+
 INSTANCE_FORMAT = "rearrangement-instance/1"
+#: The format with one radius per disc (``radii``); written only when the discs differ.
+INSTANCE_FORMAT_RADII = "rearrangement-instance/2"
+INSTANCE_FORMATS = (INSTANCE_FORMAT, INSTANCE_FORMAT_RADII)
 
 #: Relative tolerance (times the workspace size) used by validation and the plan checker.
 RELATIVE_TOLERANCE = 1e-9
@@ -131,10 +139,13 @@ class PolygonWorkspace(BaseModel):
 
 
 class Instance(BaseModel):
-    """A uniform-disc rearrangement problem (format ``rearrangement-instance/1``).
+    """A disc rearrangement problem (format ``rearrangement-instance/1`` or ``/2``).
 
     Object ``i`` starts at ``starts[i]`` and must end at ``goals[i]``; every disc has radius
-    ``radius``.  ``buffers`` are optional candidate parking centres.
+    ``radius`` (``/1``), or disc ``i`` has radius ``radii[i]`` (``/2``).  ``buffers`` are
+    optional candidate parking centres.  After validation ``radii`` holds one radius per disc
+    for both formats, and ``radius`` the common radius (``None`` when the discs differ); an
+    instance whose radii are all equal is the ``/1`` instance, and is written as ``/1``.
 
     Examples
     --------
@@ -148,11 +159,19 @@ class Instance(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True, ignored_types=(cached_property,))
 
-    format: Literal["rearrangement-instance/1"] = INSTANCE_FORMAT
+    format: Literal["rearrangement-instance/1", "rearrangement-instance/2"] = INSTANCE_FORMAT
     workspace: RectangleWorkspace | PolygonWorkspace = Field(
         description="The rectangle [0, width] x [0, height], or a polygon with holes"
     )
-    radius: float = Field(gt=0, allow_inf_nan=False, description="Radius of every disc")
+    # validated by the "before" validators below; their JSON Schema is written by rearrange.schema
+    radius: float | SkipJsonSchema[None] = Field(
+        default=None, description="Radius of every disc (give radius or radii, not both)"
+    )
+    radii: tuple[float, ...] | SkipJsonSchema[None] = Field(
+        default=None,
+        description="Radius of disc i at index i, in the order of starts "
+        "(format rearrangement-instance/2 only; instead of radius)",
+    )
     starts: list[Point] = Field(description="Start centre [x, y] of object i at index i")
     goals: list[Point] = Field(description="Goal centre [x, y] of object i at index i")
     buffers: list[Point] = Field(
@@ -183,6 +202,11 @@ class Instance(BaseModel):
     def _check_radius(cls, v: Any) -> Any:
         return _positive_number(v, "radius")
 
+    @field_validator("radii", mode="before")
+    @classmethod
+    def _check_radii(cls, v: Any) -> Any:
+        return _radii.positive_radii(v)
+
     @field_validator("starts", "goals", "buffers", mode="before")
     @classmethod
     def _check_points(cls, v: Any, info: Any) -> Any:
@@ -205,15 +229,19 @@ class Instance(BaseModel):
             )
         if not self.starts:
             raise ValueError("starts is empty: an instance needs at least one object")
+        self._resolve_radii()
         tol = self.tolerance
         for name in ("starts", "goals", "buffers"):
             pts = np.asarray(getattr(self, name), dtype=float).reshape(-1, 2)
-            problem = self.placement_problem(pts)
+            problem = self.placement_problem(pts, None if name == "buffers" else self.radii)
             if problem is not None:
                 i, what = problem
                 x, y = pts[i]
                 raise ValueError(f"{name}[{i}] at ({x:g}, {y:g}) {what}")
             if name == "buffers":  # candidate buffers may overlap anything: they are options
+                continue
+            if self.radius is None:
+                self._check_overlaps(name, pts)
                 continue
             if len(pts) > 1:
                 i, j, dist = _closest_pair_below(pts, 2 * self.radius - tol)
@@ -224,28 +252,85 @@ class Instance(BaseModel):
                     )
         return self
 
-    def placement_problem(self, points: np.ndarray) -> tuple[int, str] | None:
+    def _resolve_radii(self) -> None:
+        """Exactly one of ``radius`` and ``radii``; then fill both (``radius``: if uniform).
+
+        Idempotent: pydantic runs this again when a validated instance is put in a plan.
+        """
+        fields = self.model_fields_set
+        if self.radius is None and self.radii is None:
+            raise ValueError(
+                "missing field 'radius' (or 'radii', one radius per disc, in format "
+                f"{INSTANCE_FORMAT_RADII!r})"
+            )
+        if "radius" in fields and "radii" in fields:
+            raise ValueError("give either radius (every disc) or radii (one per disc), not both")
+        if self.radii is not None:
+            if self.radius is None and self.format == INSTANCE_FORMAT and "format" in fields:
+                raise ValueError(
+                    f"radii (one radius per disc) needs format {INSTANCE_FORMAT_RADII!r}; "
+                    f"format {INSTANCE_FORMAT!r} has one radius"
+                )
+            if len(self.radii) != len(self.starts):
+                raise ValueError(
+                    f"radii has {len(self.radii)} radii but starts has {len(self.starts)} "
+                    "discs; disc i has radius radii[i]"
+                )
+        radii = self.radii if self.radii is not None else (self.radius,) * len(self.starts)
+        uniform = _radii.all_equal(radii)  # type: ignore[arg-type]
+        # the model is frozen: set the derived, normalized fields once, here
+        object.__setattr__(self, "radii", tuple(radii))
+        object.__setattr__(self, "radius", radii[0] if uniform else None)
+        object.__setattr__(self, "format", INSTANCE_FORMAT if uniform else INSTANCE_FORMAT_RADII)
+
+    def _check_overlaps(self, name: str, pts: np.ndarray) -> None:
+        """Discs of different sizes: no two closer than the sum of their radii."""
+        hit = _radii.first_overlap(self, pts, self.radii)  # type: ignore[arg-type]
+        if hit is not None:
+            raise ValueError(
+                f"{name}[{hit.i}] and {name}[{hit.j}] overlap: their centres are "
+                f"{hit.distance:.6g} apart, at least {hit.needed:g} "
+                f"(radii[{hit.i}] + radii[{hit.j}]) is needed"
+            )
+
+    @model_serializer(mode="wrap")
+    def _write_one_radius_field(self, handler: Any) -> dict[str, Any]:
+        """Write ``radius`` (format ``/1``) when the discs are equal, else ``radii`` (``/2``)."""
+        data = handler(self)
+        if isinstance(data, dict):
+            data.pop("radii" if self.radius is not None else "radius", None)
+        return data
+
+    def placement_problem(
+        self, points: np.ndarray, radii: np.ndarray | None = None
+    ) -> tuple[int, str] | None:
         """The first disc centre in ``points`` whose disc leaves the workspace, and why.
 
         A disc fits when its centre lies in the workspace polygon (not in a hole) and is at
         least ``radius - tolerance`` from every boundary ring; touching the boundary is fine.
+        ``radii`` gives each point's disc radius (default: the smallest disc's, which is where
+        a candidate buffer must fit).
         Returns ``(index, description)`` naming the ring and the overshoot, or ``None``.
         """
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         if len(pts) == 0:
             return None
         ws = self.workspace_polygon
-        r, tol = self.radius, self.tolerance
+        if radii is None:
+            radii = min(self.radii)  # type: ignore[arg-type]
+        r_of = np.broadcast_to(np.asarray(radii, dtype=float), (len(pts),))
+        tol_of = _radii.tolerance_for(self, r_of)
         rings = [ws.exterior, *ws.interiors]
         names = ["the workspace boundary"] + [f"hole {h}" for h in range(len(ws.interiors))]
         geoms = shapely.points(pts)
         dist = shapely.distance(np.asarray(rings, dtype=object)[:, None], geoms[None, :])
         inside = shapely.contains_xy(ws, pts[:, 0], pts[:, 1])
         on_edge = dist.min(axis=0) == 0.0
-        bad = np.flatnonzero(~(inside | on_edge) | (dist.min(axis=0) < r - tol))
+        bad = np.flatnonzero(~(inside | on_edge) | (dist.min(axis=0) < r_of - tol_of))
         if len(bad) == 0:
             return None
         i = int(bad[0])
+        r = float(r_of[i])
         ring = int(np.argmin(dist[:, i]))
         d = float(dist[ring, i])
         if inside[i] or on_edge[i]:
@@ -293,11 +378,18 @@ class Instance(BaseModel):
     def free_space(self) -> Polygon:
         """Where a disc centre may be: the workspace eroded by the radius, conservatively.
 
-        A rectangle erodes exactly.  A polygon is eroded by a radius slightly larger than
-        ``radius`` so that the polygonal approximation of the rounded corners around holes
-        and reflex vertices lies inside the true eroded set: sound, never too generous.
+        With discs of different sizes: where the smallest disc's centre may be (see
+        :meth:`free_space_for`).
         """
-        r = self.radius
+        return self.free_space_for(min(self.radii))  # type: ignore[arg-type]
+
+    def free_space_for(self, r: float) -> Polygon:
+        """Where the centre of a disc of radius ``r`` may be: the workspace eroded by ``r``.
+
+        A rectangle erodes exactly.  A polygon is eroded by a radius slightly larger than
+        ``r`` so that the polygonal approximation of the rounded corners around holes and
+        reflex vertices lies inside the true eroded set: sound, never too generous.
+        """
         if isinstance(self.workspace, RectangleWorkspace):
             w, h = self.workspace.width, self.workspace.height
             if w < 2 * r or h < 2 * r:

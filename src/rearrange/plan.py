@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from rearrange.instance import (
-    INSTANCE_FORMAT,
+    INSTANCE_FORMATS,
     Instance,
     InstanceError,
     Point,
@@ -165,8 +165,8 @@ def parse_plan(data: Any) -> Plan:
         raise PlanError(f"a plan must be a JSON object, got {type(data).__name__}")
     if "format" not in data:
         raise PlanError(f"missing field 'format' (expected {PLAN_FORMAT!r})")
-    if data["format"] == INSTANCE_FORMAT:
-        raise PlanError(f"this is an instance ({INSTANCE_FORMAT!r}), not a plan ({PLAN_FORMAT!r})")
+    if data["format"] in INSTANCE_FORMATS:
+        raise PlanError(f"this is an instance ({data['format']!r}), not a plan ({PLAN_FORMAT!r})")
     if data.get("format") == PLAN_FORMAT and isinstance(data.get("instance"), dict):
         try:  # the same checks (and messages) as an instance file, done once
             data = {**data, "instance": parse_instance(data["instance"])}

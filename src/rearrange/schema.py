@@ -9,20 +9,24 @@ from __future__ import annotations
 import json
 from typing import Any, Literal
 
-from rearrange.instance import INSTANCE_FORMAT, Instance
+from rearrange.instance import INSTANCE_FORMAT, INSTANCE_FORMAT_RADII, Instance
 from rearrange.plan import PLAN_FORMAT, Plan
 
 SchemaKind = Literal["instance", "plan"]
 
 #: File name of each committed schema under ``schemas/``.
 SCHEMA_FILES: dict[str, str] = {
-    "instance": "rearrangement-instance-1.schema.json",
+    "instance": "rearrangement-instance-2.schema.json",
     "plan": "rearrangement-plan-1.schema.json",
 }
 
 _MODELS: dict[str, tuple[type, str, str]] = {
-    "instance": (Instance, INSTANCE_FORMAT, "A uniform-disc rearrangement instance"),
-    "plan": (Plan, PLAN_FORMAT, "A plan for a uniform-disc rearrangement instance"),
+    "instance": (
+        Instance,
+        f"{INSTANCE_FORMAT} or {INSTANCE_FORMAT_RADII}",
+        "A disc rearrangement instance",
+    ),
+    "plan": (Plan, PLAN_FORMAT, "A plan for a disc rearrangement instance"),
 }
 
 
@@ -38,8 +42,9 @@ def json_schema(kind: SchemaKind) -> dict[str, Any]:
         "title": f"{title} ({fmt})",
     }
     schema.pop("title", None)
-    _require_format(schema)
-    _require_format(schema.get("$defs", {}).get("Instance", {}))
+    instance = schema if kind == "instance" else schema["$defs"]["Instance"]
+    _require_format(instance)
+    _one_radius_field(instance)
     for sub in [schema, *schema.get("$defs", {}).values()]:
         if "description" in sub:  # class docstrings: keep the summary, drop the doctests
             sub["description"] = sub["description"].split("\n\nExamples")[0]
@@ -50,6 +55,18 @@ def _require_format(schema: dict[str, Any]) -> None:
     """Files must state their format (the Python models default it)."""
     if "format" in schema.get("properties", {}):
         schema["required"] = ["format", *(r for r in schema.get("required", []) if r != "format")]
+
+
+def _one_radius_field(schema: dict[str, Any]) -> None:
+    """``radius`` (a positive number) or ``radii`` (positive numbers, format ``/2``), not both."""
+    props = schema["properties"]
+    for key in ("radius", "radii"):
+        props[key].pop("default", None)
+    props["radius"].update(type="number", exclusiveMinimum=0)
+    props["radii"].update(type="array", items={"type": "number", "exclusiveMinimum": 0}, minItems=1)
+    schema["oneOf"] = [{"required": ["radius"]}, {"required": ["radii"]}]
+    schema["if"] = {"properties": {"format": {"const": INSTANCE_FORMAT}}}
+    schema["then"] = {"not": {"required": ["radii"]}}
 
 
 def schema_text(kind: SchemaKind) -> str:

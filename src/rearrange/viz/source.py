@@ -6,7 +6,13 @@ import json
 from pathlib import Path
 from typing import Any, Protocol
 
-from rearrange.instance import INSTANCE_FORMAT, Instance, InstanceError, parse_instance
+from rearrange.instance import (
+    INSTANCE_FORMAT,
+    INSTANCE_FORMATS,
+    Instance,
+    InstanceError,
+    parse_instance,
+)
 from rearrange.plan import PLAN_FORMAT, parse_plan
 
 
@@ -31,7 +37,7 @@ def parse_source(data: Any) -> Instance | PlanLike:
     if not isinstance(data, dict):
         raise InstanceError("expected a JSON object with a 'format' field")
     fmt = data.get("format")
-    if fmt == INSTANCE_FORMAT:
+    if fmt in INSTANCE_FORMATS:
         return parse_instance(data)
     if fmt == PLAN_FORMAT:
         return parse_plan(data)

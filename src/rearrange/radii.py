@@ -1,0 +1,108 @@
+"""Discs of different sizes: per-disc radii, their tolerances and the pairwise overlap test.
+
+Format ``rearrangement-instance/2`` gives ``radii`` (one per disc, in the order of ``starts``)
+instead of one ``radius``.  Two discs ``i`` and ``j`` overlap when their centres are closer than
+``r_i + r_j``; a disc of radius ``r`` must lie in the workspace eroded by ``r``.  The helpers
+here hold that arithmetic in one place for the instance validation, the checker, the generator
+and the pictures; :class:`~rearrange.instance.Instance` exposes ``radii`` for every instance.
+
+Tolerances follow the discs: :func:`tolerance_for` gives the tolerance of one disc, and a pair
+of discs uses the tolerance of the smaller one (:func:`pair_tolerances`), so a small disc is
+never judged with the slack of a big one.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from rearrange.instance import Instance
+
+
+def positive_radii(value: Any, where: str = "radii") -> tuple[float, ...]:
+    """``value`` as a tuple of finite positive floats, or ``ValueError`` naming the entry."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, list | tuple):
+        raise ValueError(f"{where} must be a list of numbers (one radius per disc), got {value!r}")
+    if not value:
+        raise ValueError(f"{where} is empty: give one radius per disc")
+    out = []
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, int | float | np.number):
+            raise ValueError(f"{where}[{i}] must be a number, got {v!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"{where}[{i}] is {v}, which is not a finite number")
+        if v <= 0:
+            raise ValueError(f"{where}[{i}] must be greater than 0, got {v!r}")
+        out.append(float(v))
+    return tuple(out)
+
+
+def all_equal(radii: Sequence[float]) -> bool:
+    """Whether every radius is exactly the same number (then the instance is uniform)."""
+    return len(set(radii)) <= 1
+
+
+def tolerance_for(instance: Instance, radius: float | np.ndarray) -> np.ndarray:
+    """The geometric tolerance for a disc of ``radius`` (an array: one per radius).
+
+    Every disc (and every pair, at its smaller radius) is measured with the tolerance of its
+    own size; a uniform instance gets exactly ``instance.tolerance``.  The tolerance is still
+    relative to the workspace size, so today it is the same for every radius: this function
+    is the one place that changes when it becomes relative to the radius.
+    """
+    return np.full(np.shape(radius), instance.tolerance)
+
+
+def pair_tolerances(instance: Instance, r_i: float, r_j: np.ndarray) -> np.ndarray:
+    """Tolerance of the pairs (disc of radius ``r_i``, disc of radius ``r_j[k]``): the smaller."""
+    return tolerance_for(instance, np.minimum(r_i, np.asarray(r_j, dtype=float)))
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """Two discs closer than the sum of their radii: indices, centre distance, distance needed."""
+
+    i: int
+    j: int
+    distance: float
+    needed: float
+
+
+def first_overlap(
+    instance: Instance, points: np.ndarray, radii: Sequence[float] | np.ndarray
+) -> Overlap | None:
+    """The first pair ``i < j`` (lexicographic) of discs closer than ``r_i + r_j - tol``.
+
+    ``tol`` is the pair's tolerance (that of the smaller disc).  Candidates come from a k-d
+    tree query at ``2 max(r)``, so the test is near-linear; touching discs do not overlap.
+    """
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    r = np.asarray(radii, dtype=float)
+    if len(pts) < 2:
+        return None
+    pairs = cKDTree(pts).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    if len(pairs) == 0:
+        return None
+    a, b = pairs[:, 0], pairs[:, 1]
+    d = np.linalg.norm(pts[a] - pts[b], axis=1)
+    needed = r[a] + r[b]
+    tol = tolerance_for(instance, np.minimum(r[a], r[b]))
+    bad = np.flatnonzero(d < needed - tol)
+    if len(bad) == 0:
+        return None
+    k = bad[np.lexsort((b[bad], a[bad]))[0]]
+    return Overlap(int(a[k]), int(b[k]), float(d[k]), float(needed[k]))
+
+
+def radius_spread(instance: Instance) -> tuple[float, float]:
+    """The smallest and largest disc radius (equal for a uniform instance)."""
+    return min(instance.radii), max(instance.radii)
