@@ -5,11 +5,14 @@ finder (which approximate circles by polygons).  Replaying from the starts, each
 
 1. begin at its disc's current centre (within the instance tolerance);
 2. keep, along every segment, the disc inside the workspace: the segment stays at distance
-   >= ``r - tol`` from every boundary ring (shapely's exact segment-to-ring distance), so it
-   never crosses the boundary and, since every path starts at a centre inside the workspace,
-   lies inside the polygon and outside its holes;
-3. keep, along every segment, distance >= ``2r - tol`` from every other disc's current
-   centre (closed-form point-to-segment distance; touching discs are allowed).
+   >= ``r_i - tol_i`` from every boundary ring (shapely's exact segment-to-ring distance), so
+   it never crosses the boundary and, since every path starts at a centre inside the
+   workspace, lies inside the polygon and outside its holes;
+3. keep, along every segment, distance >= ``r_i + r_j - tol_ij`` from every other disc
+   ``j``'s current centre (closed-form point-to-segment distance; touching discs are allowed).
+
+``r_i`` is the moving disc's radius (``2r`` for a pair of uniform discs); tolerances follow the
+radii (:func:`rearrange.radii.tolerance_for`; a pair uses its smaller disc's).
 
 A ``solved`` plan must finally leave every disc on its goal.  A plan with another status
 (``infeasible``, ``timeout``, ``error``) claims no solution: its moves, if any, are still
@@ -27,6 +30,7 @@ import shapely
 
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
+from rearrange.radii import pair_tolerances, tolerance_for
 
 
 @dataclass(frozen=True)
@@ -103,8 +107,8 @@ class _Walls:
 
     def __init__(self, instance: Instance) -> None:
         ws = instance.workspace_polygon
-        self.r = instance.radius
-        self.tol = instance.tolerance
+        self.radii = np.asarray(instance.radii, dtype=float)
+        self.tols = tolerance_for(instance, self.radii)
         self.rings = np.asarray([ws.exterior, *ws.interiors], dtype=object)
         self.names = ["the workspace boundary"] + [f"hole {h}" for h in range(len(ws.interiors))]
 
@@ -119,8 +123,9 @@ class _Walls:
         tiny = np.hypot(*(pts[1:] - pts[:-1]).T) < 1e-100 * max(1.0, float(np.abs(pts).max()))
         segs[tiny] = shapely.points(pts[:-1][tiny])
         dist = shapely.distance(self.rings[:, None], segs[None, :])  # (rings, segments)
+        r = float(self.radii[obj])
         # fail safe: a distance that is not a number counts as too close
-        bad = np.flatnonzero(~(dist >= self.r - self.tol).all(axis=0))
+        bad = np.flatnonzero(~(dist >= r - self.tols[obj]).all(axis=0))
         if len(bad) == 0:
             return None
         s = int(bad[0])
@@ -132,28 +137,32 @@ class _Walls:
             obj,
             s,
             d,
-            self.r,
+            r,
             f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])}: "
             f"the disc's centre comes within {d:.9g} of {self.names[ring]}, at least "
-            f"{self.r:.9g} (the radius) is needed",
+            f"{r:.9g} (the radius) is needed",
         )
 
 
 def _collision(
-    k: int, i: int, pts: np.ndarray, cur: np.ndarray, limit: float, needed: float
+    k: int, i: int, pts: np.ndarray, cur: np.ndarray, instance: Instance, radii: np.ndarray
 ) -> Violation | None:
-    """The first segment of object ``i``'s path closer than ``limit`` to another disc."""
+    """The first segment of object ``i``'s path closer than ``r_i + r_j - tol`` to a disc j."""
     others = np.delete(np.arange(len(cur)), i)
     if len(others) == 0:
         return None
+    needs = radii[i] + radii[others]  # (others,)
+    limits = needs - pair_tolerances(instance, radii[i], radii[others])
     dist = point_segment_distances(cur[others], pts[:-1], pts[1:])  # (segments, others)
-    bad = np.flatnonzero(~(dist >= limit).all(axis=1))  # NaN counts as too close
+    bad = np.flatnonzero(~(dist >= limits[None, :]).all(axis=1))  # NaN counts as too close
     if len(bad) == 0:
         return None
     s = int(bad[0])
-    j_local = int(np.argmin(np.nan_to_num(dist[s], nan=-np.inf)))
+    j_local = int(np.argmin(np.nan_to_num(dist[s] - limits, nan=-np.inf)))
     j = int(others[j_local])
     d = float(dist[s, j_local])
+    needed = float(needs[j_local])
+    what = "2 x radius" if radii[i] == radii[j] else f"radius {i} + radius {j}"
     return Violation(
         "collision",
         k,
@@ -162,8 +171,7 @@ def _collision(
         d,
         needed,
         f"move {k} (object {i}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])} passes "
-        f"{d:.9g} from object {j} at {_fmt(cur[j])}; at least {needed:.9g} (2 x radius) "
-        "is needed",
+        f"{d:.9g} from object {j} at {_fmt(cur[j])}; at least {needed:.9g} ({what}) is needed",
     )
 
 
@@ -192,7 +200,8 @@ def check_moves(
         ``valid`` with the counts, or the first :class:`Violation`.
     """
     n = instance.n
-    r, tol = instance.radius, instance.tolerance
+    radii = np.asarray(instance.radii, dtype=float)
+    tols = tolerance_for(instance, radii)  # each disc's own
     goals = np.asarray(instance.goals, dtype=float)
     cur = np.asarray(instance.starts, dtype=float).copy()
     walls = _Walls(instance)
@@ -224,6 +233,7 @@ def check_moves(
             )
         pts = move.points()
         gap = float(np.hypot(*(pts[0] - cur[i])))
+        tol = float(tols[i])
         if gap > tol:
             return report(
                 Violation(
@@ -239,7 +249,7 @@ def check_moves(
             )
         pts[0] = cur[i]  # replay from the disc's exact centre
         v = walls.violation(k, i, pts)
-        c = _collision(k, i, pts, cur, 2 * r - tol, 2 * r)
+        c = _collision(k, i, pts, cur, instance, radii)
         if c is not None and (v is None or c.segment < v.segment):  # type: ignore[operator]
             v = c
         if v is not None:
@@ -249,10 +259,10 @@ def check_moves(
             buffers_used += 1
 
     off = np.hypot(*(cur - goals).T)
-    on_goals = bool(np.all(off <= tol))
+    on_goals = bool(np.all(off <= tols))
     if require_goals and not on_goals:
-        i = int(np.flatnonzero(off > tol)[0])
-        d = float(off[i])
+        i = int(np.flatnonzero(off > tols)[0])
+        d, tol = float(off[i]), float(tols[i])
         return report(
             Violation(
                 "goal",
