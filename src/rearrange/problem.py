@@ -64,6 +64,14 @@ class Problem:
         if self._graph is None:
             from rearrange.geometry.arrangement import RegionGraph
 
+            if self.instance.radius is None:
+                from rearrange.planners.base import MixedRadiiError
+
+                raise MixedRadiiError(
+                    "region graphs of discs of different sizes are not built yet: "
+                    "give every disc one radius"
+                )
+
             self._graph = RegionGraph.build(
                 self.instance.free_space, self.poses, self.instance.radius, deadline=deadline
             )

@@ -5,6 +5,7 @@ Importing this package registers every planner module listed below.
 
 from rearrange.planners.base import (
     Capabilities,
+    MixedRadiiError,
     Move,
     Planner,
     PlannerResult,
@@ -12,10 +13,12 @@ from rearrange.planners.base import (
     get_planner,
     planner_names,
     register,
+    require_supported,
 )
 
 __all__ = [
     "Capabilities",
+    "MixedRadiiError",
     "Move",
     "Planner",
     "PlannerResult",
@@ -23,6 +26,7 @@ __all__ = [
     "get_planner",
     "planner_names",
     "register",
+    "require_supported",
 ]
 
 # Planner modules register themselves on import; add new ones here.

@@ -17,8 +17,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from rearrange.instance import InstanceError
+
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
+    from rearrange.instance import Instance
     from rearrange.problem import Problem
 
 
@@ -67,6 +70,25 @@ class Capabilities:
     complete: bool
     optimal: bool
     notes: str = ""
+    #: Whether the planner handles discs of different sizes (format rearrangement-instance/2).
+    mixed_radii: bool = False
+
+
+class MixedRadiiError(InstanceError):
+    """Discs of different sizes given to code that handles one radius only (one line why)."""
+
+
+def require_supported(instance: Instance, capabilities: Capabilities, planner: str) -> None:
+    """Raise :class:`MixedRadiiError` if ``planner`` cannot take ``instance``'s discs.
+
+    Region graphs are built for one radius so far, so every planner refuses an instance whose
+    discs differ in size; an instance with equal ``radii`` is a uniform one and is accepted.
+    """
+    if instance.radius is None and not capabilities.mixed_radii:
+        raise MixedRadiiError(
+            f"planner {planner!r} does not support discs of different sizes yet (radii "
+            f"{min(instance.radii):g} to {max(instance.radii):g}); give every disc one radius"
+        )
 
 
 @dataclass

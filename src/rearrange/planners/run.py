@@ -31,7 +31,7 @@ from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
-from rearrange.planners.base import PlannerResult, Status, get_planner
+from rearrange.planners.base import PlannerResult, Status, get_planner, require_supported
 from rearrange.planners.buffers import default_buffer_count
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
@@ -81,10 +81,13 @@ def solve(
         Unknown planner name (the message lists the known ones).
     rearrange.planners.base.PlannerOptionError
         A parameter the planner does not have, or of the wrong type.
+    rearrange.planners.base.MixedRadiiError
+        Discs of different sizes for a planner that handles one radius only.
     """
     t_start = time.perf_counter()
     deadline = Deadline.after(time_limit)
     cls = get_planner(planner)
+    require_supported(instance, cls.capabilities, planner)
     params = dict(params or {})
     algo = cls(**params)
     rng = np.random.default_rng(seed)
