@@ -18,7 +18,7 @@ from rearrange.cli.app import app, fail
 @app.command()
 def render(
     file: Annotated[
-        Path, typer.Argument(help="A rearrangement-instance/1 or rearrangement-plan/1 file.")
+        Path, typer.Argument(help="A rearrangement-instance/1 or /2 or rearrangement-plan/1 file.")
     ],
     output: Annotated[
         Path,
@@ -29,6 +29,14 @@ def render(
     regions: Annotated[
         bool, typer.Option("--regions", help="Draw the region graph underneath.")
     ] = False,
+    regions_for: Annotated[
+        int | None,
+        typer.Option(
+            "--regions-for",
+            metavar="OBJ",
+            help="With --regions: the graph disc OBJ moves in (default 0; implies --regions).",
+        ),
+    ] = None,
     fps: Annotated[int, typer.Option(help="Animation frames per second.")] = 20,
     duration: Annotated[
         float | None,
@@ -54,7 +62,15 @@ def render(
         fail(f"--width must be between 64 and 8000 pixels, got {width}")
     source = load_source(file)  # InstanceError -> one line, exit 2 (cli.main)
     try:
-        render_to_file(source, output, regions=regions, fps=fps, duration=duration, width_px=width)
+        render_to_file(
+            source,
+            output,
+            regions=regions or regions_for is not None,
+            fps=fps,
+            duration=duration,
+            width_px=width,
+            regions_for=regions_for or 0,
+        )
     except RenderError as err:
         fail(str(err))
     except OSError as err:

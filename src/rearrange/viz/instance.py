@@ -147,7 +147,8 @@ def draw_instance(
         raise ValueError(f"positions has {len(centres)} centres for {n} objects")
     if set_view:
         set_workspace_view(ax, instance)
-    r = instance.radius
+    radii = instance.radii  # each disc at its own size
+    r = min(radii)  # labels and buffer marks: sized for the smallest disc
     ws, holes = draw_workspace(ax, instance)
     art = InstanceArtists(workspace=ws, holes=holes)
     if free_space:
@@ -157,7 +158,7 @@ def draw_instance(
         for i, (x, y) in enumerate(instance.goals):
             c = Circle(
                 (x, y),
-                r,
+                radii[i],
                 fill=False,
                 edgecolor=cols[i],
                 linestyle=(0, (3, 2)),
@@ -200,7 +201,7 @@ def draw_instance(
     for i, (x, y) in enumerate(centres):
         disc = Circle(
             (x, y),
-            r,
+            radii[i],
             facecolor=cols[i],
             edgecolor=style.darker(cols[i]),
             linewidth=1.0,

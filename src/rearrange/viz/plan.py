@@ -149,11 +149,11 @@ def draw_plan(
     )
     art = PlanArtists(instance=inst_art)
     flags = buffer_flags(plan)
-    r = inst.radius
-    fs = label_fontsize(ax, r, max(len(plan.moves) + 1, 2)) * 0.7
+    fs = label_fontsize(ax, min(inst.radii), max(len(plan.moves) + 1, 2)) * 0.7
     for k, (move, to_buffer) in enumerate(zip(plan.moves, flags, strict=True)):
         pts = path_points(move)
         c = cols[move.object]
+        r = inst.radii[move.object]
         if to_buffer:
             parked = Circle(
                 tuple(pts[-1]),

@@ -54,7 +54,12 @@ def _title(source: Instance | PlanLike) -> str:
     if not is_plan(source):
         nb = len(inst.buffers)
         extra = f", {nb} candidate buffer{'s' if nb != 1 else ''}" if nb else ""
-        return f"{prefix}{inst.n} objects, radius {inst.radius:.3g}{extra}"
+        size = (
+            f"radius {inst.radius:.3g}"
+            if inst.radius is not None
+            else f"radii {min(inst.radii):.3g} to {max(inst.radii):.3g}"
+        )
+        return f"{prefix}{inst.n} objects, {size}{extra}"
     status = str(getattr(source.status, "value", source.status))
     parked = sum(buffer_flags(source))
     planner = f"{source.planner}, " if source.planner else ""
@@ -67,10 +72,20 @@ def title_fontsize(title: str, width_px: int, dpi: int = 100, largest: float = 1
     return float(max(5.0, min(largest, (width_px - 24) / (per_char_px * max(len(title), 1)))))
 
 
-def region_graph_for(source: Instance | PlanLike) -> Any:
-    """The region graph over the instance's poses (plus a plan's buffer positions)."""
+def region_graph_for(source: Instance | PlanLike, obj: int = 0) -> Any:
+    """The region graph disc ``obj`` moves in, over the instance's poses (and a plan's buffers).
+
+    With equal discs every disc moves in the same graph; a graph per radius (discs of
+    different sizes) is not built yet, and asking for one raises ``MixedRadiiError``.
+    """
     from rearrange.problem import Problem
 
+    inst = source.instance if is_plan(source) else source
+    if not 0 <= obj < inst.n:
+        raise RenderError(
+            f"--regions-for {obj}: the instance has {inst.n} object"
+            f"{'s' if inst.n != 1 else ''} (0..{inst.n - 1})"
+        )
     if is_plan(source):
         problem = Problem(source.instance, extra_buffers=buffer_ends(source))
     else:
@@ -85,15 +100,17 @@ def still_figure(
     graph: Any = None,
     width_px: int = 800,
     dpi: int = 100,
+    regions_for: int = 0,
 ) -> Figure:
     """The still picture of an instance or plan as a matplotlib figure (fixed pixel layout).
 
-    ``regions`` draws the region graph underneath (``graph``, or built from the source).
+    ``regions`` draws the region graph underneath (``graph``, or the one disc ``regions_for``
+    moves in, built from the source).
     """
     plan = source if is_plan(source) else None
     inst: Instance = plan.instance if plan is not None else source  # type: ignore[union-attr]
     if regions and graph is None:
-        graph = region_graph_for(source)
+        graph = region_graph_for(source, regions_for)
     wide = width_px >= 560  # room for the legend in one row
     title = _title(source)
     lay = make_layout(
@@ -149,12 +166,14 @@ def render_to_file(
     *,
     width_px: int | None = None,
     dpi: int = 100,
+    regions_for: int = 0,
 ) -> Path:
     """Write a picture of ``source`` (an instance, a plan, or a file of either) to ``out``.
 
     The suffix of ``out`` picks the kind: ``.png``/``.svg``/``.pdf`` for a still (a plan is
     drawn with its move paths), ``.gif``/``.mp4`` for an animation of a plan (``fps``,
-    ``duration``).  ``regions`` draws the region graph underneath.  Raises
+    ``duration``).  ``regions`` draws the region graph underneath (that of disc
+    ``regions_for``).  Raises
     :class:`RenderError` (a ``ValueError``) with a one-line reason when it cannot.
     """
     suffix = check_output(out)
@@ -167,7 +186,7 @@ def render_to_file(
                 f"cannot animate an instance into {out.name}: it has no moves; "
                 "give a plan, or render the instance to .png, .svg or .pdf"
             )
-        graph = region_graph_for(source) if regions else None
+        graph = region_graph_for(source, regions_for) if regions else None
         try:
             animate_plan(
                 source,  # type: ignore[arg-type]
@@ -183,7 +202,9 @@ def render_to_file(
         except AnimationError as err:
             raise RenderError(str(err)) from None
         return out
-    fig = still_figure(source, regions=regions, width_px=width_px or 800, dpi=dpi)
+    fig = still_figure(
+        source, regions=regions, width_px=width_px or 800, dpi=dpi, regions_for=regions_for
+    )
     fig.savefig(out, dpi=dpi, format=suffix[1:], metadata=_metadata(suffix))
     return out
 
