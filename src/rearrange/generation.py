@@ -7,6 +7,12 @@ rejected while it overlaps an earlier start; goals likewise, independently of th
 Candidate buffers are sampled to overlap the fewest start, goal and earlier buffer discs (as
 in the authors' code: 500 tries allowing 0 overlaps, then 500 allowing 1, and so on).
 
+Discs of different sizes (``radii_spread=(lo, hi)``): each disc draws a factor uniformly in
+``[lo, hi]``, the factors are scaled so that ``sum(pi r_i^2) / area = D``, and the discs are
+placed largest first (ties in index order), each in the workspace eroded by its own radius and
+rejected while closer than ``r_i + r_j`` to a placed disc.  Without a spread (or with
+``lo == hi``) the output is the uniform generator's, byte for byte.
+
 Every sampling loop is bounded, so an unreachable density raises :class:`GenerationError`
 instead of hanging.  All randomness comes from one seeded ``numpy.random.Generator``: the
 same arguments give the same instance, byte for byte.
@@ -45,6 +51,62 @@ class GenerationError(InstanceError):
 def radius_for_density(n_objects: int, density: float, area: float) -> float:
     """The disc radius at which ``n_objects`` discs cover ``density`` of ``area``."""
     return math.sqrt(density * area / (math.pi * n_objects))
+
+
+def radii_for_density(
+    n_objects: int,
+    density: float,
+    area: float,
+    spread: tuple[float, float],
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Radii drawn uniformly in ``spread`` times the mean, scaled to cover ``density`` of ``area``.
+
+    The factors fix the ratios only: ``r_i = f_i * sqrt(D * area / (pi * sum f_j^2))`` so that
+    ``sum(pi r_i^2) / area`` is exactly the density asked for.
+    """
+    f = rng.uniform(spread[0], spread[1], size=n_objects)
+    return f * math.sqrt(density * area / (math.pi * float(np.sum(f * f))))
+
+
+def _sample_sized_arrangement(
+    radii: np.ndarray,
+    width: float,
+    height: float,
+    rng: np.random.Generator,
+    what: str,
+    density: float,
+) -> np.ndarray:
+    """Centres for discs of ``radii``, largest first, pairwise at least ``r_i + r_j`` apart.
+
+    Disc ``i`` draws candidates uniformly in ``[r_i, width - r_i] x [r_i, height - r_i]`` and
+    takes the first one clear of every placed disc (batches as in the uniform sampler).
+    """
+    n = len(radii)
+    out = np.empty((n, 2))
+    placed: list[int] = []
+    for rank, i in enumerate(np.argsort(-radii, kind="stable")):
+        r = float(radii[i])
+        lo, hi = np.array([r, r]), np.array([width - r, height - r])
+        need2 = (r + radii[placed]) ** 2  # (placed,)
+        tries = 0
+        while True:
+            if tries >= TRIES_PER_DISC:
+                raise GenerationError(
+                    f"could not place {what} disc {rank + 1} of {n} (object {i}, radius "
+                    f"{r:.6g}) after {TRIES_PER_DISC} random tries: density {density:g} is too "
+                    "high for random placement (it jams near 0.5); use a lower density"
+                )
+            batch = 8 if tries == 0 else _BATCH
+            cand = rng.uniform(lo, hi, size=(batch, 2))
+            tries += batch
+            d2 = ((cand[:, None, :] - out[placed][None, :, :]) ** 2).sum(axis=2)
+            ok = np.flatnonzero((d2 >= need2[None, :]).all(axis=1))
+            if len(ok):
+                out[i] = cand[ok[0]]
+                placed.append(int(i))
+                break
+    return out
 
 
 class _Grid:
@@ -131,6 +193,7 @@ def generate_instance(
     height: float = 1000.0,
     n_buffers: int = 0,
     seed: int = 0,
+    radii_spread: tuple[float, float] | None = None,
 ) -> Instance:
     """A random rectangle instance with ``n_objects`` discs at ``density`` (paper's protocol).
 
@@ -148,6 +211,10 @@ def generate_instance(
     seed
         Seed of the ``numpy.random.Generator``; recorded in ``metadata`` with the density and
         the generator version.
+    radii_spread
+        ``(lo, hi)`` with ``0 < lo <= hi``: discs of different sizes, drawn uniformly in
+        ``[lo, hi]`` times the mean and scaled to the density (see the module docstring);
+        recorded in ``metadata``.  ``None`` or ``lo == hi``: every disc the same.
 
     Raises
     ------
@@ -161,6 +228,10 @@ def generate_instance(
     (10, 79.788)
     """
     _check_params(n_objects, density, width, height, n_buffers, seed)
+    if radii_spread is not None:
+        lo, hi = check_radii_spread(radii_spread)
+        if lo != hi:
+            return _generate_sized(n_objects, density, width, height, n_buffers, seed, (lo, hi))
     area = width * height
     r = radius_for_density(n_objects, density, area)
     if 2 * r > min(width, height):
@@ -183,6 +254,67 @@ def generate_instance(
     fields = {
         "workspace": {"width": float(width), "height": float(height)},
         "radius": r,
+        "starts": starts.tolist(),
+        "goals": goals.tolist(),
+        "metadata": metadata,
+    }
+    inst = Instance.model_validate(fields)
+    if n_buffers:
+        buffers = sample_buffers(inst, n_buffers, rng)
+        inst = Instance.model_validate({**fields, "buffers": buffers.tolist()})
+    return inst
+
+
+def check_radii_spread(spread: object) -> tuple[float, float]:
+    """``(lo, hi)`` as floats if ``0 < lo <= hi`` are finite numbers, else GenerationError."""
+    ok = (
+        isinstance(spread, tuple | list)
+        and len(spread) == 2
+        and all(isinstance(v, int | float) and not isinstance(v, bool) for v in spread)
+    )
+    if not ok:
+        raise GenerationError(f"the radii spread must be two numbers (min, max), got {spread!r}")
+    lo, hi = float(spread[0]), float(spread[1])  # type: ignore[index]
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
+        raise GenerationError(
+            f"the radii spread needs 0 < min <= max (finite numbers), got {lo:g}:{hi:g}"
+        )
+    return lo, hi
+
+
+def _generate_sized(
+    n_objects: int,
+    density: float,
+    width: float,
+    height: float,
+    n_buffers: int,
+    seed: int,
+    spread: tuple[float, float],
+) -> Instance:
+    """:func:`generate_instance` for discs of different sizes (``spread`` with lo < hi)."""
+    rng = np.random.default_rng(seed)
+    radii = radii_for_density(n_objects, density, width * height, spread, rng)
+    big = float(radii.max())
+    if 2 * big > min(width, height):
+        raise GenerationError(
+            f"the largest disc, of radius {big:.6g} (from density {density:g}, {n_objects} "
+            f"objects and spread {spread[0]:g}:{spread[1]:g}), does not fit in a "
+            f"{width:g} x {height:g} workspace"
+        )
+    starts = _sample_sized_arrangement(radii, width, height, rng, "start", density)
+    goals = _sample_sized_arrangement(radii, width, height, rng, "goal", density)
+    metadata: dict[str, object] = {
+        "generator": "rearrange.generation",
+        "generator_version": GENERATOR_VERSION,
+        "seed": seed,
+        "density": density,
+        "n_objects": n_objects,
+        "n_buffers": n_buffers,
+        "radii_spread": [spread[0], spread[1]],
+    }
+    fields = {
+        "workspace": {"width": float(width), "height": float(height)},
+        "radii": radii.tolist(),
         "starts": starts.tolist(),
         "goals": goals.tolist(),
         "metadata": metadata,
@@ -247,7 +379,9 @@ def sample_buffers(
     allowing 0 overlaps, then 1, and so on (an overlap: a centre closer than ``2r`` to a start,
     goal, instance buffer, earlier sampled buffer or a row of ``extra_avoid``); the first
     point within the allowance is taken.  This always ends: at ``len(avoid)`` overlaps any
-    point qualifies.
+    point qualifies.  With discs of different sizes a buffer is sized for the smallest disc:
+    it lies where that disc fits, and overlaps a pose closer than ``r_min`` plus the radius of
+    the disc standing there (starts and goals: their owner's; other buffers: ``r_min``).
 
     Returns
     -------
@@ -268,18 +402,26 @@ def sample_buffers(
     if extra_avoid is not None:
         avoid.append(np.asarray(extra_avoid, dtype=float).reshape(-1, 2))
     pts = np.concatenate(avoid)
-    min_d2 = (2.0 * instance.radius) ** 2
+    if instance.radius is not None:
+        min_d2: float | np.ndarray = (2.0 * instance.radius) ** 2
+    else:
+        small = min(instance.radii)
+        owners = np.concatenate([instance.radii, instance.radii])
+        owners = np.concatenate([owners, np.full(len(pts) - len(owners), small)])
+        min_d2 = (small + owners) ** 2
     out = np.empty((count, 2))
     for b in range(count):
         allowed = 0
         while True:
             cand = _uniform_in(free, BUFFER_TRIES, rng)
             d2 = ((cand[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)
-            overlaps = (d2 < min_d2).sum(axis=1)
+            overlaps = (d2 < min_d2).sum(axis=1)  # min_d2: a number, or one per column
             ok = np.flatnonzero(overlaps <= allowed)
             if len(ok):
                 out[b] = cand[ok[0]]
                 break
             allowed += 1
         pts = np.vstack([pts, out[b]])
+        if not isinstance(min_d2, float):
+            min_d2 = np.append(min_d2, (2.0 * min(instance.radii)) ** 2)
     return out

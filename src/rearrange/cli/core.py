@@ -29,11 +29,20 @@ def _write_or_print(text: str, output: Path | None) -> None:
 @app.command()
 def generate(
     objects: Annotated[int, typer.Option("--objects", "-n", help="Number of discs (>= 1).")],
-    density: Annotated[float, typer.Option("--density", "-d", help="n*pi*r^2 / area, in (0, 1).")],
+    density: Annotated[
+        float, typer.Option("--density", "-d", help="sum of pi*r_i^2 / area, in (0, 1).")
+    ],
     width: Annotated[float, typer.Option(help="Workspace width.")] = 1000.0,
     height: Annotated[float, typer.Option(help="Workspace height.")] = 1000.0,
     buffers: Annotated[int, typer.Option(help="Candidate buffers to sample (>= 0).")] = 0,
     seed: Annotated[int, typer.Option(help="Random seed (>= 0).")] = 0,
+    radii: Annotated[
+        str | None,
+        typer.Option(
+            metavar="MIN:MAX",
+            help="Discs of different sizes: radii uniform in [MIN, MAX] times the mean.",
+        ),
+    ] = None,
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="Write here instead of stdout.")
     ] = None,
@@ -52,11 +61,28 @@ def generate(
         fail(f"--buffers must be >= 0, got {buffers}")
     if seed < 0:
         fail(f"--seed must be >= 0, got {seed}")
+    spread = None if radii is None else parse_spread(radii)
     try:
-        inst = generate_instance(objects, density, width, height, n_buffers=buffers, seed=seed)
+        inst = generate_instance(
+            objects, density, width, height, n_buffers=buffers, seed=seed, radii_spread=spread
+        )
     except GenerationError as err:
         fail(str(err))
     _write_or_print(inst.dumps(), output)
+
+
+def parse_spread(text: str) -> tuple[float, float]:
+    """``MIN:MAX`` of ``--radii`` as two finite numbers with ``0 < MIN <= MAX``, else fail."""
+    lo_text, sep, hi_text = text.partition(":")
+    try:
+        lo, hi = float(lo_text), float(hi_text)
+    except ValueError:
+        lo = hi = math.nan
+    if not sep or not (math.isfinite(lo) and math.isfinite(hi)):
+        fail(f"--radii expects MIN:MAX (two numbers, e.g. 0.5:1.5), got {text!r}")
+    if not 0 < lo <= hi:
+        fail(f"--radii needs 0 < MIN <= MAX, got {text!r}")
+    return lo, hi
 
 
 @app.command()
