@@ -400,15 +400,25 @@ def _build_instance(spec: dict[str, Any]) -> Any:
 
 
 def instance_info(instance: Any, spec: dict[str, Any]) -> dict[str, Any]:
-    """Columns describing the instance: content hash, size, radius, density."""
+    """Columns describing the instance: content hash, size, radius (spread), density.
+
+    ``radius`` is the common radius (``None`` when the discs differ in size); ``radius_min``
+    and ``radius_max`` the spread; the density is ``sum(pi r_i^2) / area``.
+    """
     text = json.dumps(instance.to_json_dict(), sort_keys=True, separators=(",", ":"))
     area = float(instance.workspace_polygon.area)
-    density = instance.n * math.pi * instance.radius**2 / area if area > 0 else None
+    radii = getattr(instance, "radii", None) or (instance.radius,) * instance.n
+    if instance.radius is not None:  # the same number as before for equal discs
+        density = instance.n * math.pi * instance.radius**2 / area if area > 0 else None
+    else:
+        density = math.pi * sum(r * r for r in radii) / area if area > 0 else None
     x0, y0, x1, y1 = instance.workspace_polygon.bounds
     info = {
         "instance_hash": hashlib.sha256(text.encode()).hexdigest()[:16],
         "n_objects": instance.n,
         "radius": instance.radius,
+        "radius_min": min(radii),
+        "radius_max": max(radii),
         "measured_density": None if density is None else round(density, 6),
         "instance_buffers": len(instance.buffers),
     }
