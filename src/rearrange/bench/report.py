@@ -86,6 +86,8 @@ def cell_summary(df: pd.DataFrame, order: list[str] | None = None) -> pd.DataFra
                 "additional_actions": solved["additional_actions"].mean(),
                 "transfers": solved["transfers"].mean(),
                 "buffers_used": solved["buffers_used"].mean(),
+                "radius_min": g["radius_min"].min() if "radius_min" in g else None,
+                "radius_max": g["radius_max"].max() if "radius_max" in g else None,
             }
         )
     out = pd.DataFrame(rows)
@@ -260,7 +262,9 @@ def markdown_summary(
         "| median graph (s) | median nodes | mean additional actions | mean buffers |"
     )
     head += "".join(f" time / {r} |" for r in refs)
-    lines += ["", head, "|---|---|" + "---:|" * (9 + len(refs))]
+    spread = _mixed_radii(summary)  # the radius spread column, only when discs differ
+    head += " radii |" * spread
+    lines += ["", head, "|---|---|" + "---:|" * (9 + len(refs) + spread)]
     ref_time = {(r.planner, r.panel, r.n_objects): r.time for r in summary.itertuples(index=False)}
     for r in summary.itertuples(index=False):
         line = (
@@ -272,8 +276,19 @@ def markdown_summary(
             base = ref_time.get((ref, r.panel, r.n_objects))
             ratio = None if not base or pd.isna(base) or pd.isna(r.time) else r.time / base
             line += f" {_g(ratio)} |"
+        if spread:
+            line += f" {_g(r.radius_min)} to {_g(r.radius_max)} |"
         lines.append(line)
     return "\n".join(lines) + "\n"
+
+
+def _mixed_radii(summary: pd.DataFrame) -> bool:
+    """Whether some cell holds discs of different sizes (radius_min < radius_max)."""
+    if "radius_min" not in summary or "radius_max" not in summary:
+        return False
+    lo = pd.to_numeric(summary["radius_min"], errors="coerce")
+    hi = pd.to_numeric(summary["radius_max"], errors="coerce")
+    return bool((lo < hi).any())
 
 
 def _label(planner: dict[str, Any]) -> str:
