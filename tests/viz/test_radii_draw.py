@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-from vizhelpers import close
 
 from rearrange.instance import parse_instance
 from rearrange.plan import Plan, PlanMove
@@ -28,7 +27,7 @@ def test_discs_and_goals_are_drawn_at_their_own_radius() -> None:
         assert [c.radius for c in art.discs] == [1.5, 0.5, 2.5]
         assert [c.radius for c in art.goals] == [1.5, 0.5, 2.5]
     finally:
-        close(fig)
+        plt.close(fig)
 
 
 def test_a_parked_disc_keeps_its_size() -> None:
@@ -47,7 +46,7 @@ def test_a_parked_disc_keeps_its_size() -> None:
         assert [c.radius for c in art.parked] == [2.5]
         assert np.allclose(art.parked[0].center, (16, 3))
     finally:
-        close(fig)
+        plt.close(fig)
 
 
 def test_title_gives_the_radius_spread() -> None:
@@ -55,4 +54,4 @@ def test_title_gives_the_radius_spread() -> None:
     try:
         assert "3 objects, radii 0.5 to 2.5" in [t.get_text() for t in fig.texts]
     finally:
-        close(fig)
+        plt.close(fig)
