@@ -34,7 +34,8 @@ from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
-from rearrange.planners.base import PlannerResult, Status, get_planner
+from rearrange.planners import get_planner
+from rearrange.planners.base import PlannerResult, Status
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 from rearrange.search.buffers import default_buffer_count

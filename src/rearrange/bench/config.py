@@ -352,7 +352,7 @@ def check_planner_specs(cfg: BenchConfig) -> None:
             importlib.import_module(module)
         except Exception as err:  # any import failure is a config problem
             raise ConfigError(f"imports[{i}]: cannot import {module!r}: {err}") from None
-    from rearrange.planners.base import get_planner, planner_names
+    from rearrange.planners import get_planner, planner_names
 
     known = planner_names()
     for i, spec in enumerate(cfg.planners):

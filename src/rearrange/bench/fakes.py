@@ -21,13 +21,13 @@ from typing import Any
 import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.planners import get_planner
 from rearrange.planners.base import (
     Capabilities,
     Move,
     Planner,
     PlannerResult,
     Status,
-    get_planner,
     register,
 )
 from rearrange.problem import Problem

@@ -349,7 +349,7 @@ def _child_run(task: Task, conn: Any, vm_base: int | None, vm_limit: int | None)
 def _capabilities(planner: str) -> dict[str, Any]:
     """The planner's declared promises, so a report can tell a proof from giving up."""
     try:
-        from rearrange.planners.base import get_planner
+        from rearrange.planners import get_planner
 
         caps = get_planner(planner).capabilities
     except Exception:

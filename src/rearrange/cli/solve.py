@@ -116,7 +116,7 @@ def solve(
 def planners() -> None:
     """List the planners: name, capabilities, summary, parameters with defaults."""
     from rearrange.pipeline import DEFAULT_PLANNER
-    from rearrange.planners.base import get_planner, planner_names
+    from rearrange.planners import get_planner, planner_names
 
     for name in planner_names():
         cls = get_planner(name)

@@ -1,6 +1,8 @@
 """Planners behind one interface (see :mod:`rearrange.planners.base`).
 
-Importing this package registers every planner module listed below.
+Importing this package registers every planner module listed below; :func:`get_planner` and
+:func:`planner_names` live here (not in ``base``) so that a plugin importing the interface never
+imports the other plugins.
 """
 
 from rearrange.planners.base import (
@@ -9,8 +11,6 @@ from rearrange.planners.base import (
     Planner,
     PlannerResult,
     Status,
-    get_planner,
-    planner_names,
     register,
 )
 
@@ -37,3 +37,18 @@ from rearrange.planners import (
     mrs,  # noqa: F401
     rrt,  # noqa: F401
 )
+from rearrange.planners.base import _REGISTRY
+
+
+def planner_names() -> list[str]:
+    """Registered planner names, in registration order."""
+    return list(_REGISTRY)
+
+
+def get_planner(name: str) -> type[Planner]:
+    """The planner class registered as ``name``; ``KeyError`` with the known names if absent."""
+    try:
+        return _REGISTRY[name]
+    except KeyError:
+        known = ", ".join(_REGISTRY)
+        raise KeyError(f"unknown planner {name!r} (known: {known})") from None

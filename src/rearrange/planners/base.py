@@ -119,21 +119,3 @@ def register(cls: type[Planner]) -> type[Planner]:
         raise ValueError(f"two planners are named {cls.name!r}")
     _REGISTRY[cls.name] = cls
     return cls
-
-
-def planner_names() -> list[str]:
-    """Registered planner names, in registration order."""
-    from rearrange import planners  # noqa: F401  (importing the package registers them all)
-
-    return list(_REGISTRY)
-
-
-def get_planner(name: str) -> type[Planner]:
-    """The planner class registered as ``name``; ``KeyError`` with the known names if absent."""
-    from rearrange import planners  # noqa: F401
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        known = ", ".join(_REGISTRY)
-        raise KeyError(f"unknown planner {name!r} (known: {known})") from None
