@@ -46,6 +46,10 @@ class InstanceError(ValueError):
     """A rearrangement instance (or the file holding it) is invalid; the message says why."""
 
 
+class MixedRadiiError(InstanceError):
+    """Discs of different sizes given to code that handles one radius only (one line why)."""
+
+
 def _finite_point(value: Any, where: str) -> Point:
     if not isinstance(value, list | tuple) or len(value) != 2:
         raise ValueError(f"{where} must be a pair [x, y], got {value!r}")

@@ -10,6 +10,7 @@ import pytest
 from rearrange import examples
 from rearrange.generation import generate_instance
 from rearrange.instance import InstanceError, parse_instance
+from rearrange.pipeline import solve
 from rearrange.planners import (
     Capabilities,
     MixedRadiiError,
@@ -17,7 +18,6 @@ from rearrange.planners import (
     planner_names,
     require_supported,
 )
-from rearrange.planners.run import solve
 from rearrange.problem import Problem
 
 MIXED = parse_instance(
@@ -69,8 +69,8 @@ def as_v2(inst_json: dict) -> dict:
 def test_equal_radii_in_v2_give_the_v1_plans(name: str, seed: int) -> None:
     v1 = generate_instance(6, 0.25, seed=seed)
     v2 = parse_instance(json.loads(json.dumps(as_v2(v1.to_json_dict()))))
-    a = solve(v1, planner=name, time_limit=20, seed=1).plan
-    b = solve(v2, planner=name, time_limit=20, seed=1).plan
+    a = solve(v1, planner=name, time_limit=20, seed=1)
+    b = solve(v2, planner=name, time_limit=20, seed=1)
     assert a.status == b.status == "solved" and len(a.moves) >= 6
     assert [m.model_dump() for m in a.moves] == [m.model_dump() for m in b.moves]
     assert a.instance.dumps() == b.instance.dumps()

@@ -74,7 +74,7 @@ class Task:
     memory_limit: float | None = None
     n_buffers: int | None = None
     imports: tuple[str, ...] = ()
-    solver: str = "rearrange.planners.run:solve"
+    solver: str = "rearrange.pipeline:solve_outcome"
 
     @property
     def key(self) -> str:
@@ -349,7 +349,7 @@ def _child_run(task: Task, conn: Any, vm_base: int | None, vm_limit: int | None)
 def _capabilities(planner: str) -> dict[str, Any]:
     """The planner's declared promises, so a report can tell a proof from giving up."""
     try:
-        from rearrange.planners.base import get_planner
+        from rearrange.planners import get_planner
 
         caps = get_planner(planner).capabilities
     except Exception:
@@ -428,7 +428,7 @@ def instance_info(instance: Any, spec: dict[str, Any]) -> dict[str, Any]:
 
 
 def outcome_row(outcome: Any, n_objects: int) -> dict[str, Any]:
-    """Turn a :class:`~rearrange.planners.run.SolveOutcome` into result columns."""
+    """Turn a :class:`~rearrange.pipeline.SolveOutcome` into result columns."""
     plan = getattr(outcome, "plan", None)
     result = getattr(outcome, "result", None)
     report = getattr(outcome, "report", None)
