@@ -257,45 +257,29 @@ class Instance(BaseModel):
         return self
 
     def _resolve_radii(self) -> None:
-        """Exactly one of ``radius`` and ``radii``; then fill both (``radius``: if uniform).
+        """Exactly one of ``radius`` and ``radii``; then ``radii`` per disc, ``radius`` if equal.
 
         Idempotent: pydantic runs this again when a validated instance is put in a plan.
         """
-        fields = self.model_fields_set
-        if self.radius is None and self.radii is None:
-            raise ValueError(
-                "missing field 'radius' (or 'radii', one radius per disc, in format "
-                f"{INSTANCE_FORMAT_RADII!r})"
-            )
-        if "radius" in fields and "radii" in fields:
-            raise ValueError("give either radius (every disc) or radii (one per disc), not both")
-        if self.radii is not None:
-            if self.radius is None and self.format == INSTANCE_FORMAT and "format" in fields:
-                raise ValueError(
-                    f"radii (one radius per disc) needs format {INSTANCE_FORMAT_RADII!r}; "
-                    f"format {INSTANCE_FORMAT!r} has one radius"
-                )
-            if len(self.radii) != len(self.starts):
-                raise ValueError(
-                    f"radii has {len(self.radii)} radii but starts has {len(self.starts)} "
-                    "discs; disc i has radius radii[i]"
-                )
-        radii = self.radii if self.radii is not None else (self.radius,) * len(self.starts)
-        uniform = _radii.all_equal(radii)  # type: ignore[arg-type]
+        given = self.model_fields_set
+        radius, radii = _radii.resolve(
+            self.radius,
+            self.radii,
+            len(self.starts),
+            both_given={"radius", "radii"} <= given,
+            one_radius_format=self.format == INSTANCE_FORMAT and "format" in given,
+        )
         # the model is frozen: set the derived, normalized fields once, here
-        object.__setattr__(self, "radii", tuple(radii))
-        object.__setattr__(self, "radius", radii[0] if uniform else None)
-        object.__setattr__(self, "format", INSTANCE_FORMAT if uniform else INSTANCE_FORMAT_RADII)
+        object.__setattr__(self, "radii", radii)
+        object.__setattr__(self, "radius", radius)
+        fmt = INSTANCE_FORMAT if radius is not None else INSTANCE_FORMAT_RADII
+        object.__setattr__(self, "format", fmt)
 
     def _check_overlaps(self, name: str, pts: np.ndarray) -> None:
         """Discs of different sizes: no two closer than the sum of their radii."""
         hit = _radii.first_overlap(self, pts, self.radii)  # type: ignore[arg-type]
         if hit is not None:
-            raise ValueError(
-                f"{name}[{hit.i}] and {name}[{hit.j}] overlap: their centres are "
-                f"{hit.distance:.6g} apart, at least {hit.needed:g} "
-                f"(radii[{hit.i}] + radii[{hit.j}]) is needed"
-            )
+            raise ValueError(hit.message(name))
 
     @model_serializer(mode="wrap")
     def _write_one_radius_field(self, handler: Any) -> dict[str, Any]:

@@ -49,6 +49,43 @@ def all_equal(radii: Sequence[float]) -> bool:
     return len(set(radii)) <= 1
 
 
+def resolve(
+    radius: float | None,
+    radii: tuple[float, ...] | None,
+    n_discs: int,
+    *,
+    both_given: bool,
+    one_radius_format: bool,
+) -> tuple[float | None, tuple[float, ...]]:
+    """``(radius, radii)`` of an instance from its fields: ``radius`` is ``None`` if they differ.
+
+    Exactly one of ``radius`` and ``radii`` must be given (``both_given``: the file had both);
+    ``radii`` needs format ``/2`` (``one_radius_format``: the file said ``/1``) and one entry
+    per disc.  Raises ``ValueError`` with the instance's one-line message.  Applying it to its
+    own output gives the same output (a validated instance may be validated again).
+    """
+    if radius is None and radii is None:
+        raise ValueError(
+            "missing field 'radius' (or 'radii', one radius per disc, in format "
+            "'rearrangement-instance/2')"
+        )
+    if both_given:
+        raise ValueError("give either radius (every disc) or radii (one per disc), not both")
+    if radii is None:
+        return radius, (float(radius),) * n_discs  # type: ignore[arg-type]
+    if radius is None and one_radius_format:
+        raise ValueError(
+            "radii (one radius per disc) needs format 'rearrangement-instance/2'; "
+            "format 'rearrangement-instance/1' has one radius"
+        )
+    if len(radii) != n_discs:
+        raise ValueError(
+            f"radii has {len(radii)} radii but starts has {n_discs} discs; "
+            "disc i has radius radii[i]"
+        )
+    return (radii[0] if all_equal(radii) else None), tuple(radii)
+
+
 def tolerance_for(instance: Instance, radius: float | np.ndarray) -> np.ndarray:
     """The geometric tolerance for a disc of ``radius`` (an array: one per radius).
 
@@ -73,6 +110,14 @@ class Overlap:
     j: int
     distance: float
     needed: float
+
+    def message(self, name: str) -> str:
+        """One line naming both discs of ``name`` (``starts``, ``goals``) and the distances."""
+        return (
+            f"{name}[{self.i}] and {name}[{self.j}] overlap: their centres are "
+            f"{self.distance:.6g} apart, at least {self.needed:g} "
+            f"(radii[{self.i}] + radii[{self.j}]) is needed"
+        )
 
 
 def first_overlap(
