@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from itertools import combinations
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from rearrange import LowerBound, lower_bound
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance
 from rearrange.planners.run import solve
-from rearrange.search.lower_bound import dependency_graph
+from rearrange.search.lower_bound import dependency_graph, feedback_vertex_set
 
 #: A time cap no test machine reaches on these small graphs (the solver needs milliseconds):
 #: where a test asserts ``exact``, a loaded machine must not make it fail.
@@ -231,10 +232,57 @@ def test_result_is_a_frozen_record_with_a_json_view() -> None:
     with pytest.raises(AttributeError):
         lb.value = 0  # type: ignore[misc]
     d = lb.as_dict()
-    assert d["value"] == 3 and d["feedback_set"] == [0] and d["exact"] is True
+    assert d["value"] == 3 and len(d["feedback_set"]) == 1 and d["exact"] is True
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.inf, math.nan, "2"])
 def test_bad_time_limit_is_refused(bad) -> None:
     with pytest.raises(ValueError, match="time_limit"):
         lower_bound(open_swap(), time_limit=bad)
+
+
+# ------------------------------------------------------- the feedback vertex set alone
+def acyclic_without(nodes: list[int], edges: list[tuple[int, int]], removed) -> bool:
+    alive = set(nodes) - set(removed)
+    kept = [(i, j) for i, j in edges if i in alive and j in alive]
+    indeg = {v: sum(j == v for _, j in kept) for v in alive}
+    ready = [v for v, d in indeg.items() if d == 0]
+    seen = 0
+    while ready:
+        u = ready.pop()
+        seen += 1
+        for i, j in kept:
+            if i == u:
+                indeg[j] -= 1
+                if indeg[j] == 0:
+                    ready.append(j)
+    return seen == len(alive)
+
+
+def brute_force_fvs(nodes: list[int], edges: list[tuple[int, int]]) -> int:
+    for size in range(len(nodes) + 1):
+        if any(acyclic_without(nodes, edges, s) for s in combinations(nodes, size)):
+            return size
+    raise AssertionError("removing every vertex leaves no cycle")
+
+
+def random_digraphs(count: int = 120) -> list[tuple[list[int], list[tuple[int, int]]]]:
+    rng = np.random.default_rng(12)
+    graphs = []
+    for _ in range(count):
+        n = int(rng.integers(1, 9))
+        p = float(rng.choice([0.15, 0.3, 0.5]))
+        nodes = sorted(int(v) for v in rng.choice(40, size=n, replace=False))  # not 0..n-1
+        edges = [(i, j) for i in nodes for j in nodes if rng.random() < (p / 4 if i == j else p)]
+        graphs.append((nodes, edges))
+    return graphs
+
+
+def test_feedback_vertex_set_is_the_minimum_on_random_digraphs() -> None:
+    for nodes, edges in random_digraphs():
+        optimum = brute_force_fvs(nodes, edges)
+        lower, found = feedback_vertex_set(nodes, edges, time_limit=GENEROUS)
+        assert (lower, len(found)) == (optimum, optimum), (nodes, edges)
+        assert acyclic_without(nodes, edges, found)
+        quick_lower, quick = feedback_vertex_set(nodes, edges, time_limit=0)
+        assert quick_lower <= optimum <= len(quick) and acyclic_without(nodes, edges, quick)

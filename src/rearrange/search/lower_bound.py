@@ -59,7 +59,13 @@ import numpy as np
 if TYPE_CHECKING:
     from rearrange.instance import Instance
 
-__all__ = ["DEFAULT_TIME_LIMIT", "LowerBound", "dependency_graph", "lower_bound"]
+__all__ = [
+    "DEFAULT_TIME_LIMIT",
+    "LowerBound",
+    "dependency_graph",
+    "feedback_vertex_set",
+    "lower_bound",
+]
 
 #: Seconds CP-SAT may spend on one instance by default (all components together).
 DEFAULT_TIME_LIMIT = 2.0
@@ -149,18 +155,53 @@ def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> L
     """
     if not (isinstance(time_limit, int | float) and math.isfinite(time_limit) and time_limit >= 0):
         raise ValueError(f"time_limit must be a finite number of seconds >= 0, got {time_limit!r}")
-    t0 = budget_start = time.perf_counter()
+    t0 = time.perf_counter()
     moved, edges = dependency_graph(instance)
-    succ: Successors = {v: [] for v in moved}
+    feedback, chosen = feedback_vertex_set(moved, edges, time_limit)
+    return LowerBound(
+        value=len(moved) + feedback,
+        moved=len(moved),
+        feedback=feedback,
+        exact=feedback == len(chosen),
+        feedback_set=tuple(chosen),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+def feedback_vertex_set(
+    nodes: Sequence[int], edges: Iterable[tuple[int, int]], time_limit: float = DEFAULT_TIME_LIMIT
+) -> tuple[int, list[int]]:
+    """A proven lower bound on the minimum feedback vertex set, and the smallest set found.
+
+    The two agree when the set is proven minimum. First the reductions of Levy and Low keep
+    the minimum and map every feedback set back (a self-loop forces its vertex; a vertex
+    without in- or out-edges lies on no cycle; a vertex with one in-neighbour, or one
+    out-neighbour, is contracted into it). Then every strongly connected component of what is
+    left, smallest first, gets a greedy cycle packing (lower bound) and a greedy set (upper
+    bound), and CP-SAT where they differ, within ``time_limit`` seconds in all (not counting
+    the one-time import of OR-Tools).
+
+    References
+    ----------
+    H. Levy, D. W. Low, "A contraction algorithm for finding small cycle cutsets", Journal of
+    Algorithms 9(4), 1988.
+    """
+    budget_start = time.perf_counter()
+    nodes = sorted(set(nodes))
+    succ: Successors = {v: [] for v in nodes}
     for i, j in edges:
         succ[i].append(j)
+    forced, kernel = _reduce(nodes, succ)
+    kernel_nodes = sorted(kernel)
+    kernel_edges = [(i, j) for i in kernel_nodes for j in kernel[i]]
     components = sorted(
-        (c for c in _strong_components(moved, edges) if len(c) > 1), key=lambda c: (len(c), c[0])
+        (c for c in _strong_components(kernel_nodes, kernel_edges) if len(c) > 1),
+        key=lambda c: (len(c), c[0]),
     )
-    feedback, chosen, exact = 0, [], True
+    feedback, chosen = len(forced), list(forced)
     for k, comp in enumerate(components):
         inside = set(comp)
-        local = {v: [w for w in succ[v] if w in inside] for v in comp}
+        local = {v: [w for w in kernel[v] if w in inside] for v in comp}
         lower = _cycle_packing(comp, local)
         best = _greedy_fvs(comp, local)
         if lower < len(best) and time.perf_counter() - budget_start < time_limit:
@@ -170,17 +211,9 @@ def lower_bound(instance: Instance, time_limit: float = DEFAULT_TIME_LIMIT) -> L
             left = time_limit - (time.perf_counter() - budget_start)
             share = left / (len(components) - k)  # unused time passes on to the larger ones
             lower, best = _exact_fvs(comp, local, lower, best, share)
-        exact = exact and lower == len(best)
         feedback += lower
         chosen.extend(best)
-    return LowerBound(
-        value=len(moved) + feedback,
-        moved=len(moved),
-        feedback=feedback,
-        exact=exact,
-        feedback_set=tuple(sorted(chosen)),
-        seconds=time.perf_counter() - t0,
-    )
+    return feedback, sorted(chosen)
 
 
 # ------------------------------------------------------------------------ graph helpers
@@ -209,6 +242,53 @@ def _strong_components(nodes: Sequence[int], edges: Iterable[tuple[int, int]]) -
     for k, label in enumerate(labels):
         groups[int(label)].append(nodes[k])
     return sorted((sorted(g) for g in groups), key=lambda g: g[0])
+
+
+def _reduce(nodes: Sequence[int], succ: Successors) -> tuple[list[int], Successors]:
+    """Levy-Low reductions: (vertices forced into every minimum set, the reduced graph).
+
+    The minimum of the input is ``len(forced)`` plus the minimum of the reduced graph, and
+    ``forced`` plus any feedback set of the reduced graph is one of the input: every cycle
+    through a contracted vertex ``v`` also passes through the neighbour it was merged into.
+    """
+    out = {v: set(succ[v]) for v in nodes}
+    into: dict[int, set[int]] = {v: set() for v in nodes}
+    for v in nodes:
+        for w in out[v]:
+            into[w].add(v)
+
+    def drop(v: int) -> tuple[set[int], set[int]]:
+        ws, us = out.pop(v) - {v}, into.pop(v) - {v}
+        for w in ws:
+            into[w].discard(v)
+        for u in us:
+            out[u].discard(v)
+        return us, ws
+
+    def link(us: Iterable[int], ws: Iterable[int]) -> None:
+        for u in us:
+            for w in ws:
+                out[u].add(w)
+                into[w].add(u)
+
+    forced: list[int] = []
+    changed = True
+    while changed:
+        changed = False
+        for v in sorted(out):
+            if v not in out:
+                continue
+            if v in out[v]:  # a self-loop: v is in every feedback set
+                forced.append(v)
+                drop(v)
+            elif not out[v] or not into[v]:  # on no cycle
+                drop(v)
+            elif len(into[v]) == 1 or len(out[v]) == 1:  # contract v into its only neighbour
+                link(*drop(v))
+            else:
+                continue
+            changed = True
+    return sorted(forced), {v: sorted(ws) for v, ws in out.items()}
 
 
 def _shortest_cycle(alive: set[int], succ: Successors) -> list[int] | None:
