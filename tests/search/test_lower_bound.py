@@ -270,8 +270,8 @@ def random_digraphs(count: int = 120) -> list[tuple[list[int], list[tuple[int, i
     rng = np.random.default_rng(12)
     graphs = []
     for _ in range(count):
-        n = int(rng.integers(1, 9))
-        p = float(rng.choice([0.15, 0.3, 0.5]))
+        n = int(rng.integers(1, 10))
+        p = float(rng.choice([0.15, 0.3, 0.5, 0.7]))
         nodes = sorted(int(v) for v in rng.choice(40, size=n, replace=False))  # not 0..n-1
         edges = [(i, j) for i in nodes for j in nodes if rng.random() < (p / 4 if i == j else p)]
         graphs.append((nodes, edges))
@@ -279,6 +279,7 @@ def random_digraphs(count: int = 120) -> list[tuple[list[int], list[tuple[int, i
 
 
 def test_feedback_vertex_set_is_the_minimum_on_random_digraphs() -> None:
+    solver_needed = 0
     for nodes, edges in random_digraphs():
         optimum = brute_force_fvs(nodes, edges)
         lower, found = feedback_vertex_set(nodes, edges, time_limit=GENEROUS)
@@ -286,3 +287,5 @@ def test_feedback_vertex_set_is_the_minimum_on_random_digraphs() -> None:
         assert acyclic_without(nodes, edges, found)
         quick_lower, quick = feedback_vertex_set(nodes, edges, time_limit=0)
         assert quick_lower <= optimum <= len(quick) and acyclic_without(nodes, edges, quick)
+        solver_needed += quick_lower < len(quick)
+    assert solver_needed >= 10  # the greedy bounds alone do not settle these: CP-SAT does
