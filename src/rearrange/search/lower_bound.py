@@ -27,14 +27,20 @@ is not overlapping); instances with per-disc radii (a future ``radii`` field) us
 
 Computation
 -----------
-The minimum FVS is the sum over the strongly connected components (SCCs) of the graph; a
-single-disc SCC needs nothing. For each other SCC a greedy disjoint-cycle packing gives a lower
-bound and a greedy (then pruned) FVS an upper bound; when they meet the SCC is solved without a
-solver. Otherwise OR-Tools CP-SAT solves the exact model: ``x_v`` (disc removed) and an order
-``pos_v`` with ``pos_u < pos_v`` for every edge ``u -> v`` whose ends are both kept; minimise
-the number removed. The solver runs single-threaded with a fixed seed under one time cap for the
-whole instance; if the cap is hit the proven bound (the solver's best objective bound, rounded
-up, and at least the cycle packing) is reported with ``exact=False``.
+First the reductions of Levy and Low shrink the graph without changing the minimum (a
+self-loop forces its vertex, a vertex with no in- or out-edge is on no cycle, one with a single
+in- or out-neighbour merges into it). The minimum FVS of what is left is the sum over its
+strongly connected components (SCCs); a single-vertex SCC needs nothing. For each other SCC a
+greedy disjoint-cycle packing gives a lower bound and a greedy (then pruned) FVS an upper
+bound; when they meet the SCC is solved without a solver. Otherwise OR-Tools CP-SAT solves
+it exactly by lazy cycle generation (fewest vertices hitting a growing pool of cycles, until
+the rest is acyclic). CP-SAT runs single-threaded with a fixed seed under one time cap for the
+whole instance; if the cap is hit, the proven bound (the solver's best objective bound over
+the pool, rounded up, and at least the cycle packing) is reported with ``exact=False``.
+
+An order-based model (``x_v`` removed, positions ``pos_u < pos_v`` on every kept edge) was
+tried first and dropped: at D = 0.45, n = 100 it proved 2 of 5 random instances in 10 s each,
+lazy cycle generation all 5 in about a second.
 
 References
 ----------
@@ -43,6 +49,11 @@ References
   the dependency graph, and minimum transfers = moved + minimum FVS for lifting.
 * K. Gao, S. W. Feng, B. Huang, J. Yu, "Fast High-Quality Tabletop Rearrangement in Bounded
   Workspace" (TRLB), ICRA 2022: the same bound for lifting in a bounded workspace.
+* H. Levy, D. W. Low, "A contraction algorithm for finding small cycle cutsets", Journal of
+  Algorithms 9(4), 1988: the reductions.
+* A. Baharev, H. Schichl, A. Neumaier, T. Achterberg, "An exact method for the minimum
+  feedback arc set problem", ACM Journal of Experimental Algorithmics 26, 2021: lazy cycle
+  generation (there for arcs, here for vertices).
 """
 
 from __future__ import annotations
@@ -178,13 +189,9 @@ def feedback_vertex_set(
     without in- or out-edges lies on no cycle; a vertex with one in-neighbour, or one
     out-neighbour, is contracted into it). Then every strongly connected component of what is
     left, smallest first, gets a greedy cycle packing (lower bound) and a greedy set (upper
-    bound), and CP-SAT where they differ, within ``time_limit`` seconds in all (not counting
-    the one-time import of OR-Tools).
-
-    References
-    ----------
-    H. Levy, D. W. Low, "A contraction algorithm for finding small cycle cutsets", Journal of
-    Algorithms 9(4), 1988.
+    bound), and CP-SAT's lazy cycle generation where they differ, within ``time_limit``
+    seconds in all (not counting the one-time import of OR-Tools). References: see the
+    module docstring.
     """
     budget_start = time.perf_counter()
     nodes = sorted(set(nodes))
@@ -291,28 +298,30 @@ def _reduce(nodes: Sequence[int], succ: Successors) -> tuple[list[int], Successo
     return sorted(forced), {v: sorted(ws) for v, ws in out.items()}
 
 
+def _cycle_through(s: int, alive: set[int], succ: Successors) -> list[int] | None:
+    """A shortest directed cycle through ``s`` among ``alive`` (breadth-first), or ``None``."""
+    parent = {s: s}
+    queue = deque([s])
+    while queue:
+        u = queue.popleft()
+        for w in succ[u]:
+            if w == s:
+                cycle = [u]
+                while cycle[-1] != s:
+                    cycle.append(parent[cycle[-1]])
+                return cycle
+            if w in alive and w not in parent:
+                parent[w] = u
+                queue.append(w)
+    return None
+
+
 def _shortest_cycle(alive: set[int], succ: Successors) -> list[int] | None:
     """A shortest directed cycle among ``alive`` (ties: smallest start vertex), or ``None``."""
     best: list[int] | None = None
     for s in sorted(alive):
-        parent = {s: s}
-        queue = deque([s])
-        found = None
-        while queue and found is None:
-            u = queue.popleft()
-            for w in succ[u]:
-                if w == s:
-                    found = u
-                    break
-                if w in alive and w not in parent:
-                    parent[w] = u
-                    queue.append(w)
-        if found is None:
-            continue
-        cycle = [found]
-        while cycle[-1] != s:
-            cycle.append(parent[cycle[-1]])
-        if best is None or len(cycle) < len(best):
+        cycle = _cycle_through(s, alive, succ)
+        if cycle is not None and (best is None or len(cycle) < len(best)):
             best = cycle
             if len(best) == 2:  # no cycle is shorter
                 break
@@ -395,45 +404,58 @@ def _load_solver() -> Any:
 def _exact_fvs(
     nodes: Sequence[int], succ: Successors, lower: int, hint: list[int], seconds: float
 ) -> tuple[int, list[int]]:
-    """CP-SAT's minimum FVS of one SCC within ``seconds``: (proven lower bound, best set).
+    """The minimum FVS of one SCC within ``seconds``: (proven lower bound, smallest set found).
 
-    The lower bound equals ``len(best set)`` when the solver proved optimality.
+    Lazy cycle generation: CP-SAT picks the fewest vertices hitting every cycle of a pool (a
+    minimum over some cycles only, so a lower bound); if the rest of the graph is acyclic that
+    choice is a minimum FVS, otherwise the shortest cycle through each remaining vertex joins
+    the pool and it solves again. Each round also repairs its choice into a feedback set with
+    the greedy one of the rest, so the smallest set found improves as the bound rises. The
+    bound equals ``len(set)`` when the minimum is proven.
     """
     if seconds <= 0:
         return lower, hint
     cp_model = _load_solver()
+    stop = time.perf_counter() + seconds
+    best = sorted(hint)
+    pool: list[tuple[int, ...]] = []
+    known: set[tuple[int, ...]] = set()
 
-    model = cp_model.CpModel()
-    top = len(nodes) - 1
-    x = {v: model.new_bool_var(f"x{v}") for v in nodes}
-    pos = {v: model.new_int_var(0, top, f"pos{v}") for v in nodes}
-    for u in nodes:
-        for w in succ[u]:
-            if u < w and u in succ[w]:
-                model.add_bool_or([x[u], x[w]])  # a 2-cycle: redundant, helps propagation
-            model.add(pos[u] + 1 <= pos[w]).only_enforce_if([~x[u], ~x[w]])
-    total = sum(x.values())
-    model.add(total >= lower)
-    model.minimize(total)
-    removed = set(hint)
-    order = _topological_order(set(nodes) - removed, succ) or []
-    rank = {v: k for k, v in enumerate(order)}
-    for v in nodes:
-        model.add_hint(x[v], v in removed)
-        model.add_hint(pos[v], rank.get(v, 0))
-    solver = cp_model.CpSolver()
-    solver.parameters.num_workers = 1
-    solver.parameters.random_seed = _SOLVER_SEED
-    solver.parameters.max_time_in_seconds = seconds
-    status = solver.solve(model)
-    best = hint
-    if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-        found = sorted(v for v in nodes if solver.boolean_value(x[v]))
-        if len(found) < len(best):
-            best = found
-        if status == cp_model.OPTIMAL:
-            return len(best), best
-    bound = solver.best_objective_bound
-    if math.isfinite(bound):
-        lower = max(lower, math.ceil(bound - 1e-6))
+    def add_cycles(alive: set[int]) -> None:
+        for v in sorted(alive):
+            cycle = _cycle_through(v, alive, succ)
+            if cycle is not None and (key := tuple(sorted(cycle))) not in known:
+                known.add(key)
+                pool.append(key)
+
+    add_cycles(set(nodes))
+    while lower < len(best) and (left := stop - time.perf_counter()) > 0:
+        model = cp_model.CpModel()
+        x = {v: model.new_bool_var(f"x{v}") for v in nodes}
+        for cycle in pool:
+            model.add_bool_or([x[v] for v in cycle])
+        total = sum(x.values())
+        model.add(total >= lower)
+        model.minimize(total)
+        in_best = set(best)
+        for v in nodes:  # the best set hits every cycle: a feasible start
+            model.add_hint(x[v], v in in_best)
+        solver = cp_model.CpSolver()
+        solver.parameters.num_workers = 1
+        solver.parameters.random_seed = _SOLVER_SEED
+        solver.parameters.max_time_in_seconds = left
+        status = solver.solve(model)
+        if status != cp_model.OPTIMAL:  # out of time: keep what the solver proved
+            bound = solver.best_objective_bound
+            if math.isfinite(bound):
+                lower = max(lower, math.ceil(bound - 1e-6))
+            break
+        chosen = sorted(v for v in nodes if solver.boolean_value(x[v]))
+        lower = max(lower, len(chosen))
+        rest = set(nodes) - set(chosen)
+        inside = {v: [w for w in succ[v] if w in rest] for v in rest}
+        repaired = sorted(set(chosen) | set(_greedy_fvs(sorted(rest), inside)))
+        if len(repaired) < len(best):
+            best = repaired
+        add_cycles(rest)  # the rest's cycles are missed by ``chosen``: new to the pool
     return min(lower, len(best)), best
