@@ -12,7 +12,7 @@ import pytest
 from rearrange import LowerBound, lower_bound
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance
-from rearrange.planners.run import solve
+from rearrange.pipeline import solve_outcome
 from rearrange.search.lower_bound import dependency_graph, feedback_vertex_set
 
 #: A time cap no test machine reaches on these small graphs (the solver needs milliseconds):
@@ -129,7 +129,7 @@ def test_hand_cases_equal_the_optimum(instance: Instance, optimum: int) -> None:
     assert lb.value == optimum and lb.exact
     assert lb.value == lb.moved + lb.feedback and lb.moved == instance.n
     assert len(lb.feedback_set) == lb.feedback and is_feedback_set(instance, lb.feedback_set)
-    best = solve(instance, planner="brute_force", time_limit=20, seed=0)
+    best = solve_outcome(instance, planner="brute_force", time_limit=20, seed=0)
     assert best.plan.status == "solved" and best.report.transfers == optimum
 
 
@@ -172,7 +172,7 @@ def test_never_exceeds_the_brute_force_optimum(n: int, density: float, seed: int
     inst = generate_instance(n, density, seed=seed)
     lb = lower_bound(inst, time_limit=GENEROUS)
     assert lb.exact and is_feedback_set(inst, lb.feedback_set)
-    best = solve(inst, planner="brute_force", time_limit=20, seed=seed)
+    best = solve_outcome(inst, planner="brute_force", time_limit=20, seed=seed)
     if best.plan.status == "solved":  # optimal with <= 2 buffer visits: >= the true optimum
         assert best.report.solved and lb.value <= best.report.transfers
     else:
@@ -194,7 +194,7 @@ def test_without_solver_time_the_greedy_bound_is_reported_as_not_exact() -> None
     quick = lower_bound(inst, time_limit=0)
     assert not quick.exact and (quick.value, quick.feedback) == (16, 4)  # one cycle each
     assert len(quick.feedback_set) == 8 and is_feedback_set(inst, quick.feedback_set)
-    plan = solve(inst, planner="clearing", time_limit=60, seed=0)
+    plan = solve_outcome(inst, planner="clearing", time_limit=60, seed=0)
     assert plan.plan.status == "solved" and plan.report.solved
     assert quick.value <= lower_bound(inst, time_limit=GENEROUS).value <= plan.report.transfers
 
