@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from rearrange.bench.runner import Task
+from rearrange.bench.task import Task
 
 FAKES = 'imports = ["rearrange.bench.fakes"]\nsolver = "rearrange.bench.fakes:solve"\n'
 

@@ -8,7 +8,8 @@ from types import SimpleNamespace
 import pytest
 from bench_helpers import fake_task
 
-from rearrange.bench.runner import outcome_row, run_isolated
+from rearrange.bench.rows import outcome_row
+from rearrange.bench.runner import run_isolated
 
 
 def test_solved_run_has_identity_measurements_and_provenance(tmp_path):

@@ -11,7 +11,8 @@ from rearrange.bench.config import (
     load_preset,
     parse_config,
 )
-from rearrange.bench.runner import Task, run_isolated
+from rearrange.bench.runner import run_isolated
+from rearrange.bench.task import Task
 from rearrange.bench.store import ResultStore, load_results
 from rearrange.bench.sweep import SweepResult, run_sweep
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 
-import rearrange.bench.runner
+import rearrange.bench.child
 import rearrange.planners  # noqa: F401
 
 _MODULES = (
@@ -37,11 +37,3 @@ def _warm_up() -> None:
 
 _warm_up()
 
-
-def is_generation_error(err: BaseException) -> bool:
-    """Whether ``err`` says that instance generation failed (no room for the discs)."""
-    try:
-        from rearrange.generation import GenerationError
-    except ImportError:
-        return False
-    return isinstance(err, GenerationError)

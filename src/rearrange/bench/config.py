@@ -33,10 +33,11 @@ from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from rearrange.bench.task import DEFAULT_LOG_LIMIT_MIB, DEFAULT_SOLVER
 from rearrange.instance import InstanceError, format_validation_error, load_instance
 
 if TYPE_CHECKING:
-    from rearrange.bench.runner import Task
+    from rearrange.bench.task import Task
 
 #: Statuses a run can end with (planner statuses plus the harness's own).
 STATUSES = (
@@ -57,7 +58,6 @@ PROVED_INFEASIBLE = "proved_infeasible"
 
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
 
-DEFAULT_SOLVER = "rearrange.planners.run:solve"
 
 
 class ConfigError(ValueError):
@@ -147,6 +147,7 @@ class BenchConfig(_Strict):
     time_limit: float = Field(gt=0, allow_inf_nan=False)
     grace: float | None = Field(default=None, ge=0, allow_inf_nan=False)
     memory_limit: float | None = Field(default=None, gt=0, allow_inf_nan=False)
+    log_limit: float = Field(default=DEFAULT_LOG_LIMIT_MIB, gt=0, allow_inf_nan=False)
     repetitions: int = Field(default=1, ge=1)
     seed: int = Field(default=0, ge=0)
     seeds: list[int] | None = None
@@ -258,7 +259,7 @@ class BenchConfig(_Strict):
 
     def tasks(self) -> list[Task]:
         """The sweep: one :class:`Task` per (instance, planner, seed), in a stable order."""
-        from rearrange.bench.runner import Task
+        from rearrange.bench.task import Task
 
         out = []
         for spec in self.instance_specs():
@@ -276,6 +277,7 @@ class BenchConfig(_Strict):
                             time_limit=self.time_limit,
                             grace=self.grace_seconds,
                             memory_limit=self.memory_limit,
+                            log_limit=self.log_limit,
                             imports=tuple(self.imports),
                             solver=self.solver,
                         )

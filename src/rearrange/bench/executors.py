@@ -13,7 +13,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
-from rearrange.bench.runner import Task, base_row, cancel_all, reset_cancel, run_isolated
+from rearrange.bench.runner import cancel_all, reset_cancel, run_isolated
+from rearrange.bench.task import Task, base_row
 
 
 class ExecutorError(ValueError):
