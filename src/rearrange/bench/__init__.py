@@ -12,9 +12,9 @@ from rearrange.bench.config import (
     parse_config,
 )
 from rearrange.bench.runner import run_isolated
-from rearrange.bench.task import Task
 from rearrange.bench.store import ResultStore, load_results
 from rearrange.bench.sweep import SweepResult, run_sweep
+from rearrange.bench.task import Task
 
 __all__ = [
     "BenchConfig",

@@ -36,4 +36,3 @@ def _warm_up() -> None:
 
 
 _warm_up()
-

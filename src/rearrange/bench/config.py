@@ -59,7 +59,6 @@ PROVED_INFEASIBLE = "proved_infeasible"
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
 
 
-
 class ConfigError(ValueError):
     """A benchmark configuration is invalid; the message is one line naming the field."""
 
