@@ -152,3 +152,47 @@ def test_instance_file_text_travels_with_the_task(tmp_path):
     (tmp_path / "i.json").unlink()
     row = run_isolated(task)
     assert row["status"] == "solved" and row["instance_id"] == "i.json"
+
+
+REAL = {"solver": "rearrange.planners.run:solve", "time_limit": 20, "grace": 5}
+
+
+def test_memory_exhausted_inside_the_pipeline_is_out_of_memory():
+    """The pipeline catches the planner's MemoryError as `error`; the row says out_of_memory."""
+    task = fake_task("bench_hog", instance={"seed": 1, "id": "s1"}, memory_limit=300, **REAL)
+    row = run_isolated(task)
+    assert row["status"] == "out_of_memory", row
+    assert "MemoryError" in row["message"]
+
+
+def test_plan_the_checker_rejects_is_invalid():
+    row = run_isolated(fake_task("bench_partial", instance={"seed": 1, "id": "s1"}, **REAL))
+    assert row["status"] == "invalid", row
+    assert row["checked"] is False and row["message"]
+
+
+def test_a_flooded_log_is_cut_with_a_line_saying_so(tmp_path):
+    row = run_isolated(fake_task("bench_print", time_limit=1.0, log_limit=0.25), tmp_path)
+    assert row["status"] == "timeout"
+    text = (tmp_path / row["log"]).read_text()
+    assert row["log_cut_bytes"] > 0
+    assert 0.2 * 2**20 < len(text) <= 0.25 * 2**20 + 200
+    assert text.startswith("line 0 ") and text.rstrip().endswith("the last line")
+    assert f"log cut: {row['log_cut_bytes']} bytes of output dropped here" in text
+
+
+def test_a_planner_subprocess_dies_with_its_run():
+    import psutil
+
+    before = {p.pid for p in psutil.process_iter()}
+    row = run_isolated(fake_task("bench_spawn", time_limit=0.5, grace=0.5))
+    assert row["status"] == "killed"
+    left = []
+    for p in psutil.process_iter():
+        try:
+            if p.pid not in before and "bench_spawn child" in " ".join(p.cmdline()):
+                if p.status() != psutil.STATUS_ZOMBIE:
+                    left.append(p)
+        except psutil.Error:
+            continue
+    assert left == []

@@ -3,7 +3,10 @@
 Importing this module registers planners whose behaviour is known in advance:
 ``bench_echo`` (solves at once), ``bench_sleep`` (ignores its deadline, never returns),
 ``bench_crash`` (the process dies), ``bench_hog`` (allocates memory without bound),
-``bench_raise`` (raises) and ``bench_slow`` (polls its deadline, then times out).
+``bench_raise`` (raises), ``bench_slow`` (polls its deadline, then times out),
+``bench_spawn`` (starts a subprocess, then hangs), ``bench_print`` (prints until its
+deadline) and ``bench_partial`` (claims a plan that moves one disc only: the checker must
+reject it).
 Name the module in a config's ``imports`` to use them in a sweep; ``solve`` below runs a
 planner on the bare :class:`~rearrange.problem.Problem` (no region graph) so the harness can be
 tested without the geometry pipeline (config ``solver = "rearrange.bench.fakes:solve"``).
@@ -13,6 +16,8 @@ from __future__ import annotations
 
 import ctypes
 import os
+import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -143,6 +148,51 @@ class SlowPlanner(Planner):
                 time.sleep(0.005)
         except DeadlineExceeded:
             return PlannerResult(Status.TIMEOUT, None, {"nodes": 0})
+
+
+@register
+class SpawnPlanner(Planner):
+    """Starts a subprocess that sleeps ten minutes, then hangs (both must die with the run)."""
+
+    name = "bench_spawn"
+    summary = "test double: leaves a subprocess"
+    capabilities = _CAPS
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        code = "import time; time.sleep(600)  # bench_spawn child"
+        subprocess.Popen([sys.executable, "-c", code])
+        while True:
+            time.sleep(3600)
+
+
+@register
+class PrintPlanner(Planner):
+    """Prints a numbered line as fast as it can until its deadline, then times out."""
+
+    name = "bench_print"
+    summary = "test double: floods its log"
+    capabilities = _CAPS
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        line = 0
+        while not deadline.expired():
+            for _ in range(1000):
+                print(f"line {line} " + "x" * 60)
+                line += 1
+        print("the last line")
+        return PlannerResult(Status.TIMEOUT, None, {"nodes": line})
+
+
+@register
+class PartialPlanner(Planner):
+    """Claims ``solved`` after moving only disc 0 to its goal (a plan the checker rejects)."""
+
+    name = "bench_partial"
+    summary = "test double: a wrong plan"
+    capabilities = _CAPS
+
+    def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
+        return PlannerResult(Status.SOLVED, [Move(0, problem.start_pose(0), problem.goal_pose(0))])
 
 
 def solve(

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
+from collections.abc import Iterator
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -12,6 +15,28 @@ from rearrange.cli.app import app, fail
 
 if TYPE_CHECKING:
     from rearrange.bench.config import BenchConfig
+
+
+class SweepTerminated(KeyboardInterrupt):
+    """``SIGTERM`` reached the sweep: it stops as on Ctrl-C (runs in flight are killed)."""
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """While the sweep runs, ``SIGTERM`` raises :class:`SweepTerminated` in the main thread."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise SweepTerminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: nothing to install
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class ExecutorKind(StrEnum):
@@ -79,21 +104,25 @@ def bench(
         if dry_run:
             print(describe(cfg, jobs))
             return
-        result = run_sweep(
-            cfg,
-            output,
-            resume=resume,
-            jobs=jobs,
-            executor=executor.value,
-            address=address,
-            progress=progress,
-        )
+        with _terminate_as_interrupt():
+            result = run_sweep(
+                cfg,
+                output,
+                resume=resume,
+                jobs=jobs,
+                executor=executor.value,
+                address=address,
+                progress=progress,
+            )
     except (ConfigError, StoreError, ExecutorError) as err:
         fail(str(err))
     except OSError as err:
         fail(f"{err.filename or output}: {err.strerror or err}")
-    except KeyboardInterrupt:
-        fail(f"interrupted; the finished runs are in {output}: re-run with --resume", 130)
+    except KeyboardInterrupt as err:
+        how, code = (
+            ("terminated", 143) if isinstance(err, SweepTerminated) else ("interrupted", 130)
+        )
+        fail(f"{how}; the finished runs are in {output}: re-run with --resume", code)
     print(f"{len(result.rows)} runs done ({result.skipped} skipped as already done) -> {output}")
 
 
