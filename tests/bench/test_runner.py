@@ -190,9 +190,9 @@ def test_a_planner_subprocess_dies_with_its_run():
     left = []
     for p in psutil.process_iter():
         try:
-            if p.pid not in before and "bench_spawn child" in " ".join(p.cmdline()):
-                if p.status() != psutil.STATUS_ZOMBIE:
-                    left.append(p)
+            new = p.pid not in before and p.status() != psutil.STATUS_ZOMBIE
+            if new and "bench_spawn child" in " ".join(p.cmdline()):
+                left.append(p)
         except psutil.Error:
             continue
     assert left == []
