@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 from bench_helpers import planner_block
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rearrange.bench.config import ConfigError, load_config, parse_config
 
@@ -117,3 +119,39 @@ def test_instance_files_relative_to_the_config(tmp_path):
 def test_unreadable_config():
     with pytest.raises(ConfigError, match=r"cannot read /no/such\.toml"):
         load_config("/no/such.toml")
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    blocks=st.lists(
+        st.tuples(
+            st.lists(st.integers(1, 4), min_size=1, max_size=3),
+            st.lists(st.sampled_from([0.1, 0.2, 0.10000000001]), min_size=1, max_size=3),
+            st.integers(1, 5),
+            st.integers(0, 6),
+            st.sampled_from([1000.0, 500.0]),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_counting_the_instances_agrees_with_listing_them(blocks):
+    text = 'name = "t"\ntime_limit = 1\n[[planners]]\nname = "p"\n'
+    for objects, density, count, seed, width in blocks:
+        text += (
+            f"[[instances]]\nobjects = {objects}\ndensity = {density}\ncount = {count}\n"
+            f"seed = {seed}\nwidth = {width}\n"
+        )
+    cfg = parse_config(text, check_planners=False)
+    assert cfg.count_instances() == len(cfg.instance_specs())
+    assert cfg.count_runs() == len(cfg.tasks())
+
+
+def test_a_huge_sweep_is_counted_without_listing_it():
+    text = 'name = "t"\ntime_limit = 1\n[[planners]]\nname = "p"\n'
+    text += "[[instances]]\nobjects = [5, 6]\ndensity = [0.1]\ncount = 100000000\n"
+    text += "[[instances]]\nobjects = [5]\ndensity = [0.1]\ncount = 10\nseed = 99999995\n"
+    cfg = parse_config(text, check_planners=False)
+    assert cfg.count_instances() == 200_000_005
+    first = next(cfg.iter_tasks())
+    assert first.instance["id"] == "n5-d0.1-s0"

@@ -152,3 +152,61 @@ def test_dry_run_counts_the_runs(capsys, sweep, tmp_path):
     assert code == 0
     assert out.startswith("cli: 8 runs (4 instances x 2 planners x 1 seeds); at most 0.0 min")
     assert not (tmp_path / "results").exists()
+
+
+def test_dry_run_of_a_huge_sweep_returns(tmp_path):
+    path = tmp_path / "huge.toml"
+    path.write_text(SWEEP.replace("count = 2", "count = 100000000"))
+    proc = subprocess.run(
+        [EXE, "bench", str(path), "--dry-run", "--jobs", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,  # a hang guard, not a speed test: listing the runs took hours and GBs
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("cli: 400000000 runs (200000000 instances x 2 planners")
+
+
+def test_a_second_sweep_on_a_folder_in_use_is_refused(capsys, sweep, tmp_path):
+    from rearrange.bench.store import ResultStore
+
+    out = tmp_path / "res"
+    holder = ResultStore(out)
+    holder.open()  # as a sweep running in another process would
+    try:
+        code, _, err = run(capsys, "bench", str(sweep), "-o", str(out))
+        assert code == 2
+        one_line_error(err, str(out), "is in use by another sweep")
+        code, _, err = run(capsys, "bench", str(sweep), "-o", str(out), "--resume")
+        assert code == 2
+        one_line_error(err, "is in use by another sweep")
+    finally:
+        holder.close()
+    code, _, _ = run(capsys, "bench", str(sweep), "-o", str(out), "--resume")
+    assert code == 0
+
+
+@pytest.mark.parametrize(
+    ("name", "data", "parts"),
+    [
+        ("runs.jsonl", b"\x00\xff\xfe binary\n", ["runs.jsonl: line 1 is not text"]),
+        ("runs.jsonl", b'{"planner": "p", "status": "solved"}\n', ["line 1 has no run_key"]),
+        ("config.json", b"{oops", ["config.json: line 1: not valid JSON"]),
+    ],
+)
+def test_corrupt_store_is_one_line_for_report_and_resume(
+    capsys, sweep, tmp_path, name, data, parts
+):
+    out = tmp_path / "res"
+    code, _, _ = run(capsys, "bench", str(sweep), "-o", str(out), "--no-progress")
+    assert code == 0
+    (out / name).write_bytes(data)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    code, _, err = run(capsys, "report", str(out), "-o", str(tmp_path / "fig"))
+    assert code == 2
+    one_line_error(err, *parts)
+    code, _, err = run(capsys, "bench", str(sweep), "-o", str(out), "--resume")
+    assert code == 2
+    one_line_error(err, *parts)
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert after == before  # nothing rewritten, truncated or exported

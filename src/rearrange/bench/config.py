@@ -27,6 +27,7 @@ import hashlib
 import importlib
 import json
 import tomllib
+from collections.abc import Iterator
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -225,7 +226,41 @@ class BenchConfig(_Strict):
 
     def instance_specs(self) -> list[dict[str, Any]]:
         """Every instance of the sweep as a picklable spec (generated ones are not built here)."""
-        specs: list[dict[str, Any]] = []
+        return list(self.iter_instance_specs())
+
+    def count_instances(self) -> int:
+        """How many instances :meth:`instance_specs` gives, counted without listing them.
+
+        Generated instances differ only in their seeds within a cell, so each cell's seeds
+        are a union of ranges; a sweep of ``count = 100000000`` is counted at once.
+        """
+        cells: dict[str, list[tuple[int, int]]] = {}
+        files: set[str] = set()
+        base = Path(self.base_dir)
+        for block in self.instances:
+            if isinstance(block, GeneratedInstances):
+                for n in block.objects:
+                    for d in block.density:
+                        spec = {
+                            "n_objects": n,
+                            "density": d,
+                            "width": block.width,
+                            "height": block.height,
+                            "buffers": block.buffers,
+                            "seed": "*",
+                        }
+                        ranges = cells.setdefault(_generated_id(spec), [])
+                        ranges.append((block.seed, block.seed + block.count))
+            else:
+                files.update(_file_id(path, base) for path in _expand_files(block.files, base))
+        return len(files) + sum(_union_length(r) for r in cells.values())
+
+    def count_runs(self) -> int:
+        """How many runs the sweep has: instances x planners x seeds."""
+        return self.count_instances() * len(self.planners) * len(self.run_seeds)
+
+    def iter_instance_specs(self) -> Iterator[dict[str, Any]]:
+        """:meth:`instance_specs` one at a time (a huge sweep is never held in memory)."""
         seen: set[str] = set()
         base = Path(self.base_dir)
         for block in self.instances:
@@ -245,7 +280,7 @@ class BenchConfig(_Strict):
                             spec["id"] = _generated_id(spec)
                             if spec["id"] not in seen:
                                 seen.add(spec["id"])
-                                specs.append(spec)
+                                yield spec
             else:
                 for path in _expand_files(block.files, base):
                     spec = {"kind": "file", "path": str(path), "id": _file_id(path, base)}
@@ -253,18 +288,21 @@ class BenchConfig(_Strict):
                     spec["text"] = path.read_text(encoding="utf-8")
                     if spec["id"] not in seen:
                         seen.add(spec["id"])
-                        specs.append(spec)
-        return specs
+                        yield spec
 
     def tasks(self) -> list[Task]:
         """The sweep: one :class:`Task` per (instance, planner, seed), in a stable order."""
+        return list(self.iter_tasks())
+
+    def iter_tasks(self) -> Iterator[Task]:
+        """:meth:`tasks` one at a time."""
         from rearrange.bench.task import Task
 
-        out = []
-        for spec in self.instance_specs():
+        seeds = self.run_seeds
+        for spec in self.iter_instance_specs():
             for planner in self.planners:
-                for seed in self.run_seeds:
-                    out.append(
+                for seed in seeds:
+                    yield (
                         Task(
                             experiment=self.name,
                             instance=spec,
@@ -281,7 +319,6 @@ class BenchConfig(_Strict):
                             solver=self.solver,
                         )
                     )
-        return out
 
     def to_json_dict(self) -> dict[str, Any]:
         return self.model_dump(mode="json")
@@ -319,6 +356,26 @@ def parse_config(
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}") from None
     return cfg
+
+
+class StoredConfig(BaseModel):
+    """The parts of a stored ``config.json`` that resuming and reporting read."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    name: str | None = None
+    report: ReportOptions = Field(default_factory=ReportOptions)
+    planners: list[PlannerSpec] = Field(default_factory=list)
+
+
+def validate_config(data: Any) -> StoredConfig:
+    """Check a configuration read back from a results folder; :class:`ConfigError` if bad."""
+    if not isinstance(data, dict):
+        raise ConfigError("not a configuration (a JSON object is needed)")
+    try:
+        return StoredConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_one_line(err)) from None
 
 
 def load_config(path: str | Path, check_planners: bool = True) -> BenchConfig:
@@ -424,6 +481,20 @@ def _file_id(path: Path, base: Path) -> str:
         return str(path.resolve().relative_to(base.resolve()))
     except ValueError:
         return str(path)
+
+
+def _union_length(ranges: list[tuple[int, int]]) -> int:
+    """How many integers the half-open ranges cover together."""
+    total = 0
+    end = None
+    for lo, hi in sorted(ranges):
+        if end is None or lo > end:
+            total += hi - lo
+            end = hi
+        elif hi > end:
+            total += hi - end
+            end = hi
+    return total
 
 
 def _fmt(v: Any) -> str:

@@ -8,7 +8,7 @@ Rows arrive in completion order.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from pathlib import Path
 from typing import Any
@@ -37,7 +37,7 @@ class LocalExecutor:
         if self.jobs < 1:
             raise ExecutorError(f"--jobs must be at least 1, got {self.jobs}")
 
-    def map(self, tasks: Sequence[Task], log_dir: str | Path | None = None) -> Iterator[dict]:
+    def map(self, tasks: Iterable[Task], log_dir: str | Path | None = None) -> Iterator[dict]:
         reset_cancel()
         pool = ThreadPoolExecutor(max_workers=self.jobs, thread_name_prefix="bench-run")
         todo = iter(tasks)
@@ -85,7 +85,7 @@ class RayExecutor:
         if address:
             _check_reachable(address)
 
-    def map(self, tasks: Sequence[Task], log_dir: str | Path | None = None) -> Iterator[dict]:
+    def map(self, tasks: Iterable[Task], log_dir: str | Path | None = None) -> Iterator[dict]:
         import ray
 
         started_here = False

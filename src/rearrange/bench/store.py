@@ -6,12 +6,15 @@ writing) is cut off before appending.  The store folder holds::
 
     runs.jsonl        the tidy table, one row per run (the source of truth)
     config.json       the validated configuration of the experiment
+    .lock             locked (flock) while a sweep writes the folder
     runs.csv / runs.parquet / ompl.db   exports (written by :func:`export_all`)
     logs/             what runs printed (only non-empty logs are kept)
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import math
 import os
@@ -24,6 +27,7 @@ import pandas as pd
 
 RUNS = "runs.jsonl"
 CONFIG = "config.json"
+LOCK = ".lock"
 
 #: Columns in the order exports use (any other column follows, sorted).
 COLUMNS = [
@@ -78,43 +82,96 @@ class StoreError(ValueError):
 
 
 class ResultStore:
-    """Append-only JSON-lines table of runs in ``folder`` (thread-safe appends)."""
+    """Append-only JSON-lines table of runs in ``folder`` (thread-safe appends).
+
+    :meth:`open` takes an exclusive lock on the folder (``fcntl.flock`` on ``.lock``), held
+    until :meth:`close` or the end of the process however it ends, so that two sweeps never
+    write one folder.  Reading is strict: a line that is not a row stops with the file and
+    line named, and a store that cannot be read is never rewritten.
+    """
 
     def __init__(self, folder: str | Path) -> None:
         self.folder = Path(folder)
         self.path = self.folder / RUNS
+        self.previous_config: dict[str, Any] | None = None
         self._lock = threading.Lock()
+        self._lock_fd: int | None = None
 
     # ------------------------------------------------------------------ writing
     def open(self, config: dict[str, Any] | None = None, resume: bool = False) -> set[str]:
-        """Prepare the folder; return the run keys already done (empty unless ``resume``).
+        """Lock and prepare the folder; return the run keys already done (empty unless ``resume``).
 
         Without ``resume`` a folder that already holds runs is refused, so results are never
-        mixed or overwritten by accident.
+        mixed or overwritten by accident.  With it, the stored rows and configuration are
+        read (and must be sound) before anything is written.
         """
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as err:
             raise StoreError(f"cannot create {self.folder}: {err.strerror or err}") from None
+        self._acquire()
+        try:
+            return self._prepare(config, resume)
+        except BaseException:
+            self.close()
+            raise
+
+    def _prepare(self, config: dict[str, Any] | None, resume: bool) -> set[str]:
+        if self.path.is_dir():
+            raise StoreError(f"{self.path} is a folder, not a results file")
         has_runs = self.path.exists() and self.path.stat().st_size > 0
         if has_runs and not resume:
             raise StoreError(
                 f"{self.folder} already holds results ({RUNS}); pass --resume to finish that "
                 "sweep, or choose another output folder"
             )
+        done: set[str] = set()
+        if resume:
+            self.previous_config = old = self.config()
+            if config is not None and old is not None and old.get("name") != config.get("name"):
+                raise StoreError(
+                    f"{self.folder} holds experiment {old.get('name')!r}, not "
+                    f"{config.get('name')!r}; choose another output folder"
+                )
+            done = {r["run_key"] for r in self.rows()}
         if config is not None:
-            cfg_path = self.folder / CONFIG
-            if resume and cfg_path.exists():
-                old = json.loads(cfg_path.read_text())
-                if old.get("name") != config.get("name"):
-                    raise StoreError(
-                        f"{self.folder} holds experiment {old.get('name')!r}, not "
-                        f"{config.get('name')!r}; choose another output folder"
-                    )
-            cfg_path.write_text(json.dumps(config, indent=2, sort_keys=True) + "\n")
+            tmp = self.folder / f".{CONFIG}.tmp"
+            tmp.write_text(json.dumps(config, indent=2, sort_keys=True) + "\n")
+            os.replace(tmp, self.folder / CONFIG)
         self._repair_tail()
         self.path.touch()
-        return {r["run_key"] for r in self.rows()} if resume else set()
+        return done
+
+    def close(self) -> None:
+        """Release the folder's lock (the operating system also does when the process ends)."""
+        if self._lock_fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def _acquire(self) -> None:
+        if self._lock_fd is not None:
+            return
+        path = self.folder / LOCK
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:
+            raise StoreError(f"cannot lock {path}: {err.strerror or err}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = ""
+            with contextlib.suppress(OSError, ValueError):
+                holder = f" (pid {int(os.pread(fd, 32, 0).decode().split()[0])})"
+            os.close(fd)
+            raise StoreError(
+                f"{self.folder} is in use by another sweep{holder}; wait for it to end, "
+                "or choose another output folder"
+            ) from None
+        with contextlib.suppress(OSError):
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._lock_fd = fd
 
     def append(self, row: dict[str, Any]) -> None:
         """Write one row and force it to disk before returning."""
@@ -126,38 +183,162 @@ class ResultStore:
             os.fsync(fh.fileno())
 
     def _repair_tail(self) -> None:
-        """Cut a half-written last line (a sweep killed mid-write) so appends stay valid."""
+        """End the file on a line break: cut a half-written last row (a sweep killed mid-write).
+
+        Only called once :meth:`rows` has read the file: the tail is then known to be either
+        a complete row missing its line break (kept) or the start of one (cut).
+        """
         if not self.path.exists():
             return
         data = self.path.read_bytes()
-        if data and not data.endswith(b"\n"):
-            cut = data.rfind(b"\n") + 1
-            with self.path.open("r+b") as fh:
-                fh.truncate(cut)
+        if not data or data.endswith(b"\n"):
+            return
+        tail = data[data.rfind(b"\n") + 1 :]
+        if _parse_json(tail) is not None:
+            with self.path.open("ab") as fh:
+                fh.write(b"\n")
+            return
+        with self.path.open("r+b") as fh:
+            fh.truncate(len(data) - len(tail))
 
     # ------------------------------------------------------------------ reading
     def rows(self) -> list[dict[str, Any]]:
-        """Every complete row (a broken line, from a crash mid-write, is skipped)."""
+        """Every row; raises :class:`StoreError` naming the file and line of a bad one.
+
+        A last line without its line break that is the start of a row (the sweep died while
+        writing it) is skipped; anything else that is not a row is an error.
+        """
         if not self.path.exists():
             return []
-        out = []
-        with self.path.open(encoding="utf-8") as fh:
-            for line in fh:
-                line = line.strip()
-                if not line:
-                    continue
-                try:
-                    out.append(json.loads(line))
-                except json.JSONDecodeError:
-                    continue
-        return out
+        try:
+            data = self.path.read_bytes()
+        except OSError as err:
+            raise StoreError(f"cannot read {self.path}: {err.strerror or err}") from None
+        return parse_rows(data, str(self.path))
 
     def config(self) -> dict[str, Any] | None:
+        """The stored configuration (validated), or ``None`` if there is none."""
         p = self.folder / CONFIG
-        return json.loads(p.read_text()) if p.exists() else None
+        if not p.exists():
+            return None
+        try:
+            data = json.loads(p.read_bytes().decode("utf-8"))
+        except OSError as err:
+            raise StoreError(f"cannot read {p}: {err.strerror or err}") from None
+        except UnicodeDecodeError:
+            raise StoreError(f"{p} is not text (is it a binary file?)") from None
+        except json.JSONDecodeError as err:
+            raise StoreError(f"{p}: line {err.lineno}: not valid JSON ({err.msg})") from None
+        except RecursionError:
+            raise StoreError(f"{p}: nested too deeply to be a configuration") from None
+        from rearrange.bench.config import ConfigError, validate_config
+
+        try:
+            validate_config(data)
+        except ConfigError as err:
+            raise StoreError(f"{p}: {err}") from None
+        return data
 
     def frame(self) -> pd.DataFrame:
         return rows_frame(self.rows())
+
+
+#: Columns that hold numbers (or null) in every row.
+NUMERIC = {
+    "instance_seed",
+    "n_objects",
+    "density",
+    "measured_density",
+    "radius",
+    "width",
+    "height",
+    "instance_buffers",
+    "n_buffers",
+    "seed",
+    "time",
+    "graph_seconds",
+    "planning_seconds",
+    "path_seconds",
+    "transfers",
+    "additional_actions",
+    "buffers_used",
+    "nodes",
+    "faces",
+    "peak_memory_mib",
+    "generation_seconds",
+    "wall_seconds",
+    "time_limit",
+    "memory_limit",
+}
+#: Columns that every row has, as text.
+REQUIRED_TEXT = ("run_key", "planner", "status")
+
+
+def parse_rows(data: bytes, source: str) -> list[dict[str, Any]]:
+    """The rows of a ``runs.jsonl`` file's bytes; :class:`StoreError` names a bad line."""
+    lines = data.split(b"\n")
+    tail = lines.pop()  # what follows the last line break (empty for a whole file)
+    rows: list[dict[str, Any]] = []
+    seen: dict[str, int] = {}
+    for number, raw in enumerate(lines, 1):
+        if raw.strip():
+            rows.append(_row_at(raw, source, number, seen))
+    if tail.strip():
+        number = len(lines) + 1
+        if _parse_json(tail) is not None:
+            rows.append(_row_at(tail, source, number, seen))
+        elif not _torn_row(tail):
+            _row_at(tail, source, number, seen)  # raises, naming what is wrong
+    return rows
+
+
+def _row_at(raw: bytes, source: str, number: int, seen: dict[str, int]) -> dict[str, Any]:
+    where = f"{source}: line {number}"
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise StoreError(f"{where} is not text (is it a binary file?)") from None
+    try:
+        row = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise StoreError(f"{where} is not JSON ({err.msg}, column {err.colno})") from None
+    except RecursionError:
+        raise StoreError(f"{where} is nested too deeply to be a row") from None
+    if not isinstance(row, dict):
+        raise StoreError(f"{where} is not a JSON object")
+    for col in REQUIRED_TEXT:
+        if not isinstance(row.get(col), str) or not row[col]:
+            raise StoreError(f"{where} has no {col} (a text column every row has)")
+    for col, value in row.items():
+        if isinstance(value, dict | list):
+            raise StoreError(f"{where}: column {col!r} holds a JSON {type(value).__name__}")
+        if col in NUMERIC and value is not None and not _number(value):
+            raise StoreError(f"{where}: column {col!r} must be a number, got {value!r:.40}")
+    key = row["run_key"]
+    if key in seen:
+        raise StoreError(f"{where} repeats run_key {key!r:.60} of line {seen[key]}")
+    seen[key] = number
+    return row
+
+
+def _torn_row(tail: bytes) -> bool:
+    """Whether ``tail`` looks like the start of a row cut off mid-write."""
+    try:
+        text = tail.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return text.lstrip().startswith('{"') and "\x00" not in text
+
+
+def _parse_json(raw: bytes) -> Any:
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        return None
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def rows_frame(rows: Iterable[dict[str, Any]]) -> pd.DataFrame:

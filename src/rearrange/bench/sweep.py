@@ -44,21 +44,37 @@ def run_sweep(
     """
     store = ResultStore(out_dir)
     ex = make_executor(executor, jobs=jobs, address=address)
-    previous = store.config() if resume else None
     done = store.open(config.to_json_dict(), resume=resume)
-    tasks = config.tasks()
-    todo = [t for t in tasks if t.key not in done]
-    result = SweepResult(Path(out_dir), total=len(tasks), skipped=len(tasks) - len(todo))
+    try:
+        return _run(config, store, done, ex, progress, console)
+    finally:
+        store.close()
+
+
+def _run(
+    config: BenchConfig,
+    store: ResultStore,
+    done: set[str],
+    ex: Any,
+    progress: bool,
+    console: Console | None,
+) -> SweepResult:
+    previous = store.previous_config
+    out_dir = store.folder
+    total = config.count_runs()
+    skipped = sum(1 for t in config.iter_tasks() if t.key in done) if done else 0
+    todo = (t for t in config.iter_tasks() if t.key not in done)
+    result = SweepResult(Path(out_dir), total=total, skipped=skipped)
     console = console or Console(stderr=True)
     if result.skipped:
-        console.print(f"resuming: {result.skipped} of {len(tasks)} runs already done")
+        console.print(f"resuming: {result.skipped} of {total} runs already done")
     if previous is not None and previous != config.to_json_dict():
         console.print(
             "note: the configuration differs from the stored one; runs already done are kept "
             "as they are (their rows hold the limits they ran with)"
         )
     log_dir = store.folder / "logs"
-    with SweepProgress(len(todo), console=console, enabled=progress) as bar:
+    with SweepProgress(total - skipped, console=console, enabled=progress) as bar:
         for row in ex.map(todo, log_dir):
             store.append(row)
             result.rows.append(row)

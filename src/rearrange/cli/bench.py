@@ -130,7 +130,7 @@ def describe(cfg: BenchConfig, jobs: int | None) -> str:
     """One line: runs, the cross product behind them, and the worst-case duration."""
     from rearrange.bench.executors import default_jobs
 
-    n_inst, n_plan, n_seed = len(cfg.instance_specs()), len(cfg.planners), len(cfg.run_seeds)
+    n_inst, n_plan, n_seed = cfg.count_instances(), len(cfg.planners), len(cfg.run_seeds)
     runs = n_inst * n_plan * n_seed
     j = jobs or default_jobs()
     worst = runs * cfg.time_limit / j
