@@ -149,6 +149,10 @@ GOOD = json.dumps(row("a")).encode() + b"\n"
             "line 2: column 'nodes' holds a JSON list",
         ),
         (GOOD + GOOD, r"line 2 repeats run_key 'a' of line 1"),
+        (
+            GOOD + json.dumps(row("b", zeta=2**64)).encode() + b"\n",
+            "line 2: column 'zeta' holds an integer beyond",
+        ),
         (GOOD + b"\x00\xff garbage without a line break", r"line 2 is not text"),
         (b"[" * 100_000 + b"\n", r"line 1 is nested too deeply"),
     ],

@@ -22,18 +22,24 @@ Examples
 
 from __future__ import annotations
 
-import glob
 import hashlib
 import importlib
 import json
 import tomllib
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from rearrange.bench.instance_sets import (
+    FileInstances,
+    GeneratedInstances,
+    count_specs,
+    expand_files,
+    iter_specs,
+)
 from rearrange.bench.task import DEFAULT_LOG_LIMIT_MIB, DEFAULT_SOLVER
 from rearrange.instance import InstanceError, format_validation_error, load_instance
 
@@ -85,40 +91,6 @@ class PlannerSpec(_Strict):
             return self.name
         inner = ",".join(f"{k}={_fmt(v)}" for k, v in sorted(self.params.items()))
         return f"{self.name}[{inner}]"
-
-
-class GeneratedInstances(_Strict):
-    """Seeded random instances: ``count`` per cell of ``objects`` x ``density``."""
-
-    objects: list[int] = Field(min_length=1)
-    density: list[float] = Field(min_length=1)
-    count: int = Field(default=1, ge=1)
-    seed: int = Field(default=0, ge=0)
-    width: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
-    height: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
-    buffers: int = Field(default=0, ge=0)
-
-    @field_validator("objects")
-    @classmethod
-    def _positive_objects(cls, v: list[int]) -> list[int]:
-        for i, n in enumerate(v):
-            if n < 1:
-                raise ValueError(f"objects[{i}] must be at least 1, got {n}")
-        return v
-
-    @field_validator("density")
-    @classmethod
-    def _density_range(cls, v: list[float]) -> list[float]:
-        for i, d in enumerate(v):
-            if not 0 < d < 1:
-                raise ValueError(f"density[{i}] must be between 0 and 1 (exclusive), got {d}")
-        return v
-
-
-class FileInstances(_Strict):
-    """Instance files: glob patterns relative to the config file's folder."""
-
-    files: list[str] = Field(min_length=1)
 
 
 class ReportOptions(_Strict):
@@ -218,77 +190,32 @@ class BenchConfig(_Strict):
         return max(2.0, 0.1 * self.time_limit)
 
     @property
-    def run_seeds(self) -> list[int]:
-        """The seed of each repetition."""
+    def run_seeds(self) -> Sequence[int]:
+        """The seed of each repetition (a lazy range unless ``seeds`` lists them)."""
         if self.seeds is not None:
             return list(self.seeds)
-        return [self.seed + k for k in range(self.repetitions)]
+        return range(self.seed, self.seed + self.repetitions)
+
+    @property
+    def n_seeds(self) -> int:
+        """How many seeds each (instance, planner) runs with."""
+        return len(self.seeds) if self.seeds is not None else self.repetitions
 
     def instance_specs(self) -> list[dict[str, Any]]:
         """Every instance of the sweep as a picklable spec (generated ones are not built here)."""
         return list(self.iter_instance_specs())
 
-    def count_instances(self) -> int:
-        """How many instances :meth:`instance_specs` gives, counted without listing them.
+    def iter_instance_specs(self) -> Iterator[dict[str, Any]]:
+        """:meth:`instance_specs` one at a time (a huge sweep is never held in memory)."""
+        return iter_specs(self.instances, Path(self.base_dir))
 
-        Generated instances differ only in their seeds within a cell, so each cell's seeds
-        are a union of ranges; a sweep of ``count = 100000000`` is counted at once.
-        """
-        cells: dict[str, list[tuple[int, int]]] = {}
-        files: set[str] = set()
-        base = Path(self.base_dir)
-        for block in self.instances:
-            if isinstance(block, GeneratedInstances):
-                for n in block.objects:
-                    for d in block.density:
-                        spec = {
-                            "n_objects": n,
-                            "density": d,
-                            "width": block.width,
-                            "height": block.height,
-                            "buffers": block.buffers,
-                            "seed": "*",
-                        }
-                        ranges = cells.setdefault(_generated_id(spec), [])
-                        ranges.append((block.seed, block.seed + block.count))
-            else:
-                files.update(_file_id(path, base) for path in _expand_files(block.files, base))
-        return len(files) + sum(_union_length(r) for r in cells.values())
+    def count_instances(self) -> int:
+        """How many instances :meth:`instance_specs` gives, counted without listing them."""
+        return count_specs(self.instances, Path(self.base_dir))
 
     def count_runs(self) -> int:
         """How many runs the sweep has: instances x planners x seeds."""
-        return self.count_instances() * len(self.planners) * len(self.run_seeds)
-
-    def iter_instance_specs(self) -> Iterator[dict[str, Any]]:
-        """:meth:`instance_specs` one at a time (a huge sweep is never held in memory)."""
-        seen: set[str] = set()
-        base = Path(self.base_dir)
-        for block in self.instances:
-            if isinstance(block, GeneratedInstances):
-                for n in block.objects:
-                    for d in block.density:
-                        for j in range(block.count):
-                            spec = {
-                                "kind": "generated",
-                                "n_objects": n,
-                                "density": d,
-                                "width": block.width,
-                                "height": block.height,
-                                "buffers": block.buffers,
-                                "seed": block.seed + j,
-                            }
-                            spec["id"] = _generated_id(spec)
-                            if spec["id"] not in seen:
-                                seen.add(spec["id"])
-                                yield spec
-            else:
-                for path in _expand_files(block.files, base):
-                    spec = {"kind": "file", "path": str(path), "id": _file_id(path, base)}
-                    # the text travels with the run: cluster nodes need no shared file system
-                    spec["text"] = path.read_text(encoding="utf-8")
-                    if spec["id"] not in seen:
-                        seen.add(spec["id"])
-                        yield spec
+        return self.count_instances() * len(self.planners) * self.n_seeds
 
     def tasks(self) -> list[Task]:
         """The sweep: one :class:`Task` per (instance, planner, seed), in a stable order."""
@@ -381,12 +308,19 @@ def validate_config(data: Any) -> StoredConfig:
 def load_config(path: str | Path, check_planners: bool = True) -> BenchConfig:
     """Read and validate a benchmark TOML file (instance globs are relative to its folder)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = getattr(err, "strerror", None) or str(err)
-        raise ConfigError(f"cannot read {p}: {reason}") from None
+    text = read_config_text(p)
     return parse_config(text, str(p), base_dir=p.parent, check_planners=check_planners)
+
+
+def read_config_text(path: str | Path) -> str:
+    """A sweep file's text; :class:`ConfigError` if it cannot be read as UTF-8 text."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"cannot read {p}: not UTF-8 text (is it a binary file?)") from None
+    except OSError as err:
+        raise ConfigError(f"cannot read {p}: {err.strerror or err}") from None
 
 
 def preset_text(name: str, quick: bool = False) -> str:
@@ -447,54 +381,16 @@ def _check_files(cfg: BenchConfig) -> None:
     for i, block in enumerate(cfg.instances):
         if isinstance(block, FileInstances):
             for j, pattern in enumerate(block.files):
-                if not _expand_files([pattern], base):
+                if not expand_files([pattern], base):
                     raise ConfigError(
                         f"instances[{i}].files[{j}]: {pattern!r} matches no file "
                         f"(relative to {base.resolve()})"
                     )
-            for path in _expand_files(block.files, base):
+            for path in expand_files(block.files, base):
                 try:
                     load_instance(path)
                 except InstanceError as err:
                     raise ConfigError(f"instances[{i}].files: {err}") from None
-
-
-def _expand_files(patterns: list[str], base: Path) -> list[Path]:
-    out: list[Path] = []
-    for pattern in patterns:
-        full = pattern if Path(pattern).is_absolute() else str(base / pattern)
-        out.extend(Path(p) for p in sorted(glob.glob(full, recursive=True)) if Path(p).is_file())
-    return out
-
-
-def _generated_id(spec: dict[str, Any]) -> str:
-    ident = f"n{spec['n_objects']}-d{spec['density']:g}-s{spec['seed']}"
-    if spec["width"] != 1000.0 or spec["height"] != 1000.0:
-        ident += f"-w{spec['width']:g}x{spec['height']:g}"
-    if spec["buffers"]:
-        ident += f"-b{spec['buffers']}"
-    return ident
-
-
-def _file_id(path: Path, base: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(base.resolve()))
-    except ValueError:
-        return str(path)
-
-
-def _union_length(ranges: list[tuple[int, int]]) -> int:
-    """How many integers the half-open ranges cover together."""
-    total = 0
-    end = None
-    for lo, hi in sorted(ranges):
-        if end is None or lo > end:
-            total += hi - lo
-            end = hi
-        elif hi > end:
-            total += hi - end
-            end = hi
-    return total
 
 
 def _fmt(v: Any) -> str:

@@ -78,7 +78,7 @@ def write_ompl_db(df: pd.DataFrame, path: str | Path, config: dict[str, Any]) ->
         planner_ids: dict[str, int] = {}
         for label, group in df.groupby("planner", sort=False):
             first = group.iloc[0]
-            params = json.loads(first["planner_params"] or "{}")
+            params = _params(first.get("planner_params"))
             settings = "".join(f"{k} = {v}\n;" for k, v in sorted(params.items()))
             settings = f"planner = {first['planner_name']}\n;" + settings
             cur = con.execute(
@@ -173,5 +173,19 @@ def _num(v: Any) -> float | None:
 
 
 def _int(v: Any) -> int | None:
+    """An integer SQLite can hold (64 bits), or ``None``."""
     f = _num(v)
-    return None if f is None else int(f)
+    if f is None or not -(2**63) <= f < 2**63:
+        return None
+    return int(f)
+
+
+def _params(text: Any) -> dict[str, Any]:
+    """The planner parameters of a row (a JSON object as text; anything else: none)."""
+    if not isinstance(text, str):
+        return {}
+    try:
+        params = json.loads(text)
+    except (json.JSONDecodeError, RecursionError):
+        return {}
+    return params if isinstance(params, dict) else {}

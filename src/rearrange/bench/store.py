@@ -314,6 +314,8 @@ def _row_at(raw: bytes, source: str, number: int, seen: dict[str, int]) -> dict[
             raise StoreError(f"{where}: column {col!r} holds a JSON {type(value).__name__}")
         if col in NUMERIC and value is not None and not _number(value):
             raise StoreError(f"{where}: column {col!r} must be a number, got {value!r:.40}")
+        if _number(value) and isinstance(value, int) and not -(2**63) <= value < 2**63:
+            raise StoreError(f"{where}: column {col!r} holds an integer beyond 64 bits")
     key = row["run_key"]
     if key in seen:
         raise StoreError(f"{where} repeats run_key {key!r:.60} of line {seen[key]}")

@@ -84,7 +84,13 @@ def bench(
     ] = False,
 ) -> None:
     """Run a benchmark sweep: every instance x planner x seed, each run isolated."""
-    from rearrange.bench.config import ConfigError, load_config, load_preset, preset_text
+    from rearrange.bench.config import (
+        ConfigError,
+        load_config,
+        load_preset,
+        preset_text,
+        read_config_text,
+    )
     from rearrange.bench.executors import ExecutorError
     from rearrange.bench.store import StoreError
     from rearrange.bench.sweep import run_sweep
@@ -97,7 +103,7 @@ def bench(
         fail(f"--jobs must be at least 1, got {jobs}")
     try:
         if show_config:
-            text = preset_text(preset, quick) if preset else Path(config).read_text()  # type: ignore[arg-type]
+            text = preset_text(preset, quick) if preset else read_config_text(config)  # type: ignore[arg-type]
             print(text, end="")
             return
         cfg = load_preset(preset, quick) if preset else load_config(config)  # type: ignore[arg-type]
@@ -130,7 +136,7 @@ def describe(cfg: BenchConfig, jobs: int | None) -> str:
     """One line: runs, the cross product behind them, and the worst-case duration."""
     from rearrange.bench.executors import default_jobs
 
-    n_inst, n_plan, n_seed = cfg.count_instances(), len(cfg.planners), len(cfg.run_seeds)
+    n_inst, n_plan, n_seed = cfg.count_instances(), len(cfg.planners), cfg.n_seeds
     runs = n_inst * n_plan * n_seed
     j = jobs or default_jobs()
     worst = runs * cfg.time_limit / j
