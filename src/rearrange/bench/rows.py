@@ -32,7 +32,7 @@ def instance_info(instance: Any, spec: dict[str, Any]) -> dict[str, Any]:
 
 
 def outcome_row(outcome: Any, n_objects: int) -> dict[str, Any]:
-    """Turn a :class:`~rearrange.planners.run.SolveOutcome` into result columns.
+    """Turn a :class:`~rearrange.pipeline.SolveOutcome` into result columns.
 
     Statuses the pipeline folds into ``error`` are told apart here: a plan the exact checker
     rejected (the outcome carries the checker's report) is ``invalid``; a memory exhaustion

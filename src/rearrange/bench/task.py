@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 #: The pipeline a run calls unless the sweep names another (``solver = "module:function"``).
-DEFAULT_SOLVER = "rearrange.planners.run:solve"
+DEFAULT_SOLVER = "rearrange.pipeline:solve_outcome"
 #: Bytes of a run's printed output kept in its log (the rest is cut, with a line saying so).
 DEFAULT_LOG_LIMIT_MIB = 10.0
 
