@@ -13,6 +13,7 @@ import contextlib
 import os
 import threading
 from pathlib import Path
+from typing import BinaryIO
 
 #: Bytes read from the pipe at a time.
 CHUNK = 1 << 20
@@ -40,39 +41,44 @@ class LogPump:
                 os.close(self._fd)
 
     def _pump(self) -> None:
+        """Drain the pipe to its end; a log that cannot be written is given up, not the run."""
         head_limit = self.limit - self.tail_size
         written = 0
         tail = bytearray()
-        out = None
-        try:
-            while True:
-                try:
-                    chunk = os.read(self._fd, CHUNK)
-                except OSError:
-                    break
-                if not chunk:
-                    break
-                if out is None:
-                    out = self.path.open("ab")
-                room = head_limit - written
-                if room > 0:
-                    out.write(chunk[:room])
-                    written += min(room, len(chunk))
-                    chunk = chunk[room:]
-                if chunk:
-                    self.cut_bytes += len(chunk)
-                    tail += chunk
-                    if len(tail) > self.tail_size:
-                        del tail[: len(tail) - self.tail_size]
-            if out is not None and self.cut_bytes:
-                cut = self.cut_bytes - len(tail)
-                self.cut_bytes = max(0, cut)
-                if cut > 0:
+        out: BinaryIO | None = None
+        broken = False
+        while True:
+            try:
+                chunk = os.read(self._fd, CHUNK)
+            except OSError:
+                break
+            if not chunk:
+                break
+            room = head_limit - written
+            if room > 0:
+                head, chunk = chunk[:room], chunk[room:]
+                written += len(head)
+                if not broken:
+                    try:
+                        out = out or self.path.open("ab")
+                        out.write(head)
+                    except OSError:  # disk full, folder gone: keep draining, stop writing
+                        broken = True
+            if chunk:
+                self.cut_bytes += len(chunk)
+                tail += chunk
+                if len(tail) > self.tail_size:
+                    del tail[: len(tail) - self.tail_size]
+        self.cut_bytes = max(0, self.cut_bytes - len(tail))
+        with contextlib.suppress(OSError):
+            if not broken and tail:
+                out = out or self.path.open("ab")
+                if self.cut_bytes:
                     out.write(
-                        f"\n[log cut: {cut} bytes of output dropped here; a log keeps "
+                        f"\n[log cut: {self.cut_bytes} bytes of output dropped here; a log keeps "
                         f"{self.limit} bytes, the start and the last {len(tail)}]\n".encode()
                     )
                 out.write(bytes(tail))
-        finally:
-            if out is not None:
+        if out is not None:
+            with contextlib.suppress(OSError):
                 out.close()
