@@ -258,3 +258,87 @@ def test_verdict_matches_an_independent_oracle(
     others = [shapely.Point(p) for p in inst.starts[1:]]
     clear = all(line.distance(p) >= 2 * r - tol for p in others)
     assert report.valid == (inside and clear), report.summary()
+
+
+# ------------------------------------------------- issue 11: tolerances, digits, long paths
+def test_a_small_disc_in_a_huge_workspace_cannot_pass_through_another() -> None:
+    # issue 11 item 2: passing 1.11 from a disc (2 needed) was accepted in a 1e9-wide room
+    inst = Instance.model_validate(
+        {
+            "workspace": {"width": 1e9, "height": 8},
+            "radius": 1,
+            "starts": [[3, 4], [6, 4]],
+            "goals": [[9, 4], [6, 4]],
+        }
+    )
+    report = check_moves(inst, moves((0, [(3, 4), (6, 5.2), (9, 4)])))
+    assert not report.valid
+    assert report.violation is not None and report.violation.kind == "collision"
+    assert "passes 1.11417 from object 1" in report.summary()
+
+
+@pytest.mark.parametrize("shortfall", [1e-5, 1e-6])
+def test_collision_messages_show_the_shortfall(shortfall: float) -> None:
+    report = check_moves(corridor((10.0, 7.0 - shortfall)), STRAIGHT)
+    found = f"{2 - shortfall:.7g}"
+    assert f"passes {found} from object 1" in report.summary()
+
+
+def test_wall_messages_show_the_shortfall() -> None:
+    report = check_moves(corridor((10.0, 3.0)), moves((0, [(2, 5), (2, 1 - 2e-6)])))
+    assert report.violation is not None and report.violation.kind == "workspace"
+    assert "comes within 0.999998 of the workspace boundary, at least 1 (the radius)" in (
+        report.summary()
+    )
+
+
+def zigzag(n_points: int, bad_at: int | None = None) -> list[tuple[float, float]]:
+    """Object 0 of the corridor wiggling from (2, 5) to (18, 5); ``bad_at`` dips into object 1."""
+    xs = np.linspace(2, 18, n_points)
+    ys = 5 + 0.5 * np.sin(np.arange(n_points))
+    ys[0] = ys[-1] = 5
+    pts = np.stack([xs, np.minimum(ys, 5.0)], axis=1)  # never closer to (10, 7) than 2
+    if bad_at is not None:
+        pts[bad_at] = (10.0, 5.5)
+    return [tuple(p) for p in pts.tolist()]
+
+
+def test_long_paths_are_checked_in_chunks_and_report_the_right_segment(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from rearrange import check
+
+    monkeypatch.setattr(check, "SEGMENT_CHUNK", 7)
+    path = zigzag(101, bad_at=len(zigzag(101)) // 2)
+    path[50] = (10.0, 5.5)
+    report = check_moves(corridor(), moves((0, path)))
+    v = report.violation
+    assert v is not None and (v.kind, v.segment) == ("collision", 49), report.summary()
+    path = zigzag(101)
+    path[60] = (10.0, 0.5)
+    v = check_moves(corridor(), moves((0, path))).violation
+    assert v is not None and (v.kind, v.segment) == ("workspace", 59), v
+
+
+def test_checking_a_long_path_needs_little_memory() -> None:
+    # issue 11 item 14: a 2M-vertex plan took 3.2 GB; memory must not grow with the path
+    import tracemalloc
+
+    inst = Instance.model_validate(
+        {
+            "workspace": {"width": 20, "height": 10},
+            "radius": 0.1,
+            "starts": [[2, 5], *[[1 + i, 9] for i in range(10)]],
+            "goals": [[18, 5], *[[1 + i, 9] for i in range(10)]],
+        }
+    )
+    move = moves((0, zigzag(300_000)))
+    tracemalloc.start()
+    try:
+        report = check_moves(inst, move)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert report.valid, report.summary()
+    path_bytes = 300_000 * 2 * 8
+    assert peak < 4 * path_bytes + 50e6, peak

@@ -45,7 +45,7 @@ def test_valid_instance_loads_with_derived_geometry() -> None:
     inst = parse_instance(BASE)
     assert inst.n == 2
     assert inst.size == 10
-    assert inst.tolerance == pytest.approx(1e-8)
+    assert inst.tolerance == pytest.approx(1e-7)
     assert inst.poses().shape == (4, 2)
     assert inst.free_space.equals(shapely.box(1, 1, 9, 9))
 
@@ -166,13 +166,52 @@ def test_touching_discs_and_walls_are_feasible() -> None:
     assert inst.n == 2
 
 
-def test_tolerance_is_relative_to_workspace_size() -> None:
-    big = {"width": 1000, "height": 1000}
-    eps = 1e-9 * 1000
+def test_tolerance_is_relative_to_the_radius_not_the_workspace() -> None:
+    big = {"width": 1e6, "height": 1000}
+    eps = 1e-7  # radius 1
     ok = variant(workspace=big, starts=[[5, 5], [5, 7 - 0.5 * eps]], goals=[[100, 100], [1, 200]])
-    parse_instance(ok)
+    assert parse_instance(ok).tolerance == pytest.approx(eps)
     bad = variant(workspace=big, starts=[[5, 5], [5, 7 - 3 * eps]], goals=[[100, 100], [1, 200]])
     assert "overlap" in error_of(bad)
+
+
+def test_starts_far_apart_from_overlapping_in_a_huge_workspace_are_refused() -> None:
+    # issue 11 item 2: the tolerance was 1e-9 x the workspace size, 1 radius here
+    wide = variant(workspace={"width": 1e9, "height": 8}, starts=[[3, 4], [4.2, 4]],
+                   goals=[[9, 4], [6, 4]])  # fmt: skip
+    assert "starts[0] and starts[1] overlap: their centres are 1.2 apart" in error_of(wide)
+
+
+def test_tolerance_never_below_what_doubles_resolve_at_the_coordinates() -> None:
+    inst = parse_instance(variant(workspace={"width": 1e9, "height": 8}, starts=[[3, 4], [6, 4]],
+                                  goals=[[9, 4], [1e9 - 2, 4]]))  # fmt: skip
+    assert inst.tolerance == pytest.approx(8 * math.ulp(1e9))
+    assert inst.tolerance > 1e-7 * inst.radius
+
+
+def test_overlap_message_prints_enough_digits_to_show_the_difference() -> None:
+    msg = error_of(variant(starts=[[2, 2], [2, 4 - 1e-5]]))
+    assert "their centres are 1.99999 apart, at least 2 (2 x radius)" in msg
+    msg = error_of(variant(starts=[[2, 2], [2, 4 - 1e-6]]))
+    assert "1.999999 apart" in msg
+
+
+@pytest.mark.parametrize(
+    ("changes", "expected"),
+    [
+        ({"radius": 1e-200}, "radius is 1e-200: radii below 1e-100 are not supported"),
+        ({"workspace": {"width": 1e155, "height": 10}}, "magnitudes above 1e+100 are not"),
+        ({"starts": [[2, 2], [5, -1e101]]}, "starts[1] y is -1e+101: magnitudes above"),
+        ({"starts": [[2, 2], [5, 10**400]]}, "starts[1] y is an integer too large"),
+        ({"radius": 10**400}, "radius is an integer too large for a double"),
+        (
+            {"workspace": {"width": 1e11, "height": 10}},
+            "the workspace reaches 1e+11 from the origin, more than 1e+10 x the radius (1)",
+        ),
+    ],
+)
+def test_limits_of_what_doubles_hold_are_refused(changes: dict[str, Any], expected: str) -> None:
+    assert expected in error_of(variant(**changes))
 
 
 def test_starts_may_overlap_goals() -> None:

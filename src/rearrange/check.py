@@ -25,8 +25,12 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from rearrange.instance import Instance
+from rearrange.instance import Instance, distinct_digits
 from rearrange.plan import Plan, PlanMove
+
+#: (Segment, other disc) pairs measured at once: bounds the checker's memory, whatever a
+#: path's length, to a few tens of MB.
+SEGMENT_CHUNK = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -95,7 +99,7 @@ def point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) ->
 
 
 def _fmt(p: np.ndarray) -> str:
-    return f"({p[0]:.6g}, {p[1]:.6g})"
+    return f"({p[0]:.12g}, {p[1]:.12g})"
 
 
 class _Walls:
@@ -114,18 +118,31 @@ class _Walls:
         A segment clear of every ring does not cross the boundary, so it stays on the side of
         its first point; by induction from the (validated) starts, that is the inside.
         """
-        segs = shapely.linestrings(np.stack([pts[:-1], pts[1:]], axis=1))
+        for lo in range(0, len(pts) - 1, SEGMENT_CHUNK):
+            v = self._chunk_violation(k, obj, pts, lo, lo + SEGMENT_CHUNK)
+            if v is not None:
+                return v
+        return None
+
+    def _chunk_violation(
+        self, k: int, obj: int, pts: np.ndarray, lo: int, hi: int
+    ) -> Violation | None:
+        """The first violation among segments ``lo .. hi - 1``."""
+        hi = min(hi, len(pts) - 1)
+        a, b = pts[lo:hi], pts[lo + 1 : hi + 1]
+        segs = shapely.linestrings(np.stack([a, b], axis=1))
         # GEOS divides by the squared length: use points for (numerically) zero-length pieces
-        tiny = np.hypot(*(pts[1:] - pts[:-1]).T) < 1e-100 * max(1.0, float(np.abs(pts).max()))
-        segs[tiny] = shapely.points(pts[:-1][tiny])
+        tiny = np.hypot(*(b - a).T) < 1e-100 * max(1.0, float(np.abs(a).max()))
+        segs[tiny] = shapely.points(a[tiny])
         dist = shapely.distance(self.rings[:, None], segs[None, :])  # (rings, segments)
         # fail safe: a distance that is not a number counts as too close
         bad = np.flatnonzero(~(dist >= self.r - self.tol).all(axis=0))
         if len(bad) == 0:
             return None
-        s = int(bad[0])
-        ring = int(np.argmin(np.nan_to_num(dist[:, s], nan=-np.inf)))
-        d = float(dist[ring, s])
+        ring = int(np.argmin(np.nan_to_num(dist[:, bad[0]], nan=-np.inf)))
+        d = float(dist[ring, bad[0]])
+        s = lo + int(bad[0])
+        found, needed = distinct_digits(d, self.r)
         return Violation(
             "workspace",
             k,
@@ -134,8 +151,8 @@ class _Walls:
             d,
             self.r,
             f"move {k} (object {obj}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])}: "
-            f"the disc's centre comes within {d:.9g} of {self.names[ring]}, at least "
-            f"{self.r:.9g} (the radius) is needed",
+            f"the disc's centre comes within {found} of {self.names[ring]}, at least "
+            f"{needed} (the radius) is needed",
         )
 
 
@@ -146,14 +163,20 @@ def _collision(
     others = np.delete(np.arange(len(cur)), i)
     if len(others) == 0:
         return None
-    dist = point_segment_distances(cur[others], pts[:-1], pts[1:])  # (segments, others)
-    bad = np.flatnonzero(~(dist >= limit).all(axis=1))  # NaN counts as too close
-    if len(bad) == 0:
+    step = max(1, SEGMENT_CHUNK // len(others))
+    for lo in range(0, len(pts) - 1, step):
+        hi = min(lo + step, len(pts) - 1)
+        dist = point_segment_distances(cur[others], pts[lo:hi], pts[lo + 1 : hi + 1])
+        bad = np.flatnonzero(~(dist >= limit).all(axis=1))  # NaN counts as too close
+        if len(bad):
+            break
+    else:
         return None
-    s = int(bad[0])
-    j_local = int(np.argmin(np.nan_to_num(dist[s], nan=-np.inf)))
+    j_local = int(np.argmin(np.nan_to_num(dist[bad[0]], nan=-np.inf)))
     j = int(others[j_local])
-    d = float(dist[s, j_local])
+    d = float(dist[bad[0], j_local])
+    s = lo + int(bad[0])
+    found, shown_needed = distinct_digits(d, needed)
     return Violation(
         "collision",
         k,
@@ -162,7 +185,7 @@ def _collision(
         d,
         needed,
         f"move {k} (object {i}), segment {s} {_fmt(pts[s])} -> {_fmt(pts[s + 1])} passes "
-        f"{d:.9g} from object {j} at {_fmt(cur[j])}; at least {needed:.9g} (2 x radius) "
+        f"{found} from object {j} at {_fmt(cur[j])}; at least {shown_needed} (2 x radius) "
         "is needed",
     )
 

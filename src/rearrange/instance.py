@@ -28,8 +28,26 @@ from shapely.geometry import Polygon, box
 
 INSTANCE_FORMAT = "rearrangement-instance/1"
 
-#: Relative tolerance (times the workspace size) used by validation and the plan checker.
-RELATIVE_TOLERANCE = 1e-9
+#: Tolerance of validation and the plan checker, relative to the radius: discs may overlap
+#: (or poke out of the workspace) by at most this fraction of the radius.
+RELATIVE_TOLERANCE = 1e-7
+#: ... but never less than this many units in the last place of the largest coordinate
+#: magnitude, since doubles cannot place points (or measure distances) more finely there.
+ULP_TOLERANCE = 8
+
+# Limits: what doubles hold with room to spare (squares of coordinates neither overflow nor
+# underflow, and the tolerance stays a small fraction of the radius).
+#: Largest magnitude of any coordinate, side or radius.
+MAX_MAGNITUDE = 1e100
+#: Smallest radius.
+MIN_RADIUS = 1e-100
+#: Largest ratio of a coordinate's magnitude to the radius (the tolerance is then at most
+#: about 2e-5 radii).
+MAX_MAGNITUDE_OVER_RADIUS = 1e10
+#: Deepest nesting of lists and objects in an instance or plan file.
+MAX_JSON_DEPTH = 64
+#: Longest integer literal (digits) in a file; longer ones cannot become a double.
+MAX_INTEGER_DIGITS = 300
 
 Point = tuple[float, float]
 
@@ -45,10 +63,35 @@ def _finite_point(value: Any, where: str) -> Point:
     for axis, v in zip("xy", value, strict=True):
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise ValueError(f"{where} {axis} must be a number, got {v!r}")
-        if not math.isfinite(v):
-            raise ValueError(f"{where} {axis} is {v}, which is not a finite number")
-        out.append(float(v))
+        out.append(_bounded(v, f"{where} {axis}"))
     return (out[0], out[1])
+
+
+def _bounded(value: int | float, where: str) -> float:
+    """``value`` as a float if it is finite and at most ``MAX_MAGNITUDE`` in magnitude."""
+    try:
+        v = float(value)
+    except OverflowError:  # an integer too large for a double
+        raise ValueError(f"{where} is an integer too large for a double") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{where} is {v}, which is not a finite number")
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(
+            f"{where} is {v:.6g}: magnitudes above {MAX_MAGNITUDE:g} are not supported"
+        )
+    return v
+
+
+def distinct_digits(found: float, needed: float) -> tuple[str, str]:
+    """``found`` and ``needed`` printed with the fewest digits (at least 6) that tell them apart.
+
+    An overlap of 1e-9 radii must not read "2 apart, at least 2 is needed".
+    """
+    for digits in range(6, 18):
+        a, b = f"{found:.{digits}g}", f"{needed:.{digits}g}"
+        if a != b:
+            return a, b
+    return f"{found!r}", f"{needed!r}"
 
 
 def _reject_non_finite(value: Any, where: str) -> None:
@@ -67,11 +110,10 @@ def _positive_number(value: Any, where: str) -> float:
     """``value`` as a float if it is a finite, strictly positive JSON number (not a bool/str)."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ValueError(f"{where} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{where} is {value}, which is not a finite number")
-    if value <= 0:
+    v = _bounded(value, where)
+    if v <= 0:
         raise ValueError(f"{where} must be greater than 0, got {value!r}")
-    return float(value)
+    return v
 
 
 class RectangleWorkspace(BaseModel):
@@ -181,7 +223,10 @@ class Instance(BaseModel):
     @field_validator("radius", mode="before")
     @classmethod
     def _check_radius(cls, v: Any) -> Any:
-        return _positive_number(v, "radius")
+        r = _positive_number(v, "radius")
+        if r < MIN_RADIUS:
+            raise ValueError(f"radius is {r:.6g}: radii below {MIN_RADIUS:g} are not supported")
+        return r
 
     @field_validator("starts", "goals", "buffers", mode="before")
     @classmethod
@@ -205,6 +250,12 @@ class Instance(BaseModel):
             )
         if not self.starts:
             raise ValueError("starts is empty: an instance needs at least one object")
+        if self.magnitude > MAX_MAGNITUDE_OVER_RADIUS * self.radius:
+            raise ValueError(
+                f"the workspace reaches {self.magnitude:.6g} from the origin, more than "
+                f"{MAX_MAGNITUDE_OVER_RADIUS:g} x the radius ({self.radius:.6g}): doubles cannot "
+                "hold such coordinates precisely enough; translate or scale the instance"
+            )
         tol = self.tolerance
         for name in ("starts", "goals", "buffers"):
             pts = np.asarray(getattr(self, name), dtype=float).reshape(-1, 2)
@@ -218,9 +269,10 @@ class Instance(BaseModel):
             if len(pts) > 1:
                 i, j, dist = _closest_pair_below(pts, 2 * self.radius - tol)
                 if i >= 0:
+                    found, needed = distinct_digits(dist, 2 * self.radius)
                     raise ValueError(
-                        f"{name}[{i}] and {name}[{j}] overlap: their centres are {dist:.6g} "
-                        f"apart, at least {2 * self.radius:g} (2 x radius) is needed"
+                        f"{name}[{i}] and {name}[{j}] overlap: their centres are {found} "
+                        f"apart, at least {needed} (2 x radius) is needed"
                     )
         return self
 
@@ -250,9 +302,10 @@ class Instance(BaseModel):
         d = float(dist[ring, i])
         if inside[i] or on_edge[i]:
             where = "pokes out of the workspace" if ring == 0 else f"pokes into {names[ring]}"
+            found, needed = distinct_digits(d, r)
             return i, (
-                f"{where} by {r - d:.6g} (its centre is {d:.6g} from {names[ring]}, "
-                f"the radius is {r:g})"
+                f"{where} by {r - d:.6g} (its centre is {found} from {names[ring]}, "
+                f"the radius is {needed})"
             )
         for h, hole in enumerate(ws.interiors):
             if shapely.contains_xy(Polygon(hole), *pts[i]):
@@ -284,10 +337,19 @@ class Instance(BaseModel):
         x0, y0, x1, y1 = self.workspace_polygon.bounds
         return max(x1 - x0, y1 - y0)
 
+    @cached_property
+    def magnitude(self) -> float:
+        """The largest coordinate magnitude of the workspace (every disc lies inside it)."""
+        return float(np.abs(self.workspace_polygon.bounds).max())
+
     @property
     def tolerance(self) -> float:
-        """Absolute geometric tolerance: ``RELATIVE_TOLERANCE`` times the workspace size."""
-        return RELATIVE_TOLERANCE * self.size
+        """Absolute geometric tolerance of validation and checking.
+
+        ``RELATIVE_TOLERANCE`` times the radius, but at least ``ULP_TOLERANCE`` units in the
+        last place of the largest coordinate, the finest distance doubles resolve there.
+        """
+        return max(RELATIVE_TOLERANCE * self.radius, ULP_TOLERANCE * math.ulp(self.magnitude))
 
     @cached_property
     def free_space(self) -> Polygon:
