@@ -309,3 +309,27 @@ def check_plan(plan: Plan) -> CheckReport:
             status=plan.status,
         )
     return rep
+
+
+def instance_difference(claimed: Instance, original: Instance) -> str | None:
+    """The first difference between a plan's copy of its instance and the original, or ``None``.
+
+    Everything that decides validity is compared exactly (workspace, radius, starts, goals)
+    and so are the candidate buffers; only the free-form ``metadata`` may differ.  Checking a
+    plan against the instance a user posed, rather than the copy the plan carries, is what
+    makes an edited copy fail.
+    """
+    mine, theirs = claimed.to_json_dict(), original.to_json_dict()
+    for field in sorted(set(mine) | set(theirs)):
+        if field == "metadata":
+            continue
+        a, b = mine.get(field), theirs.get(field)
+        if a == b:
+            continue
+        if isinstance(a, list) and isinstance(b, list):
+            if len(a) != len(b):
+                return f"the plan's copy has {len(a)} {field}, the instance {len(b)}"
+            k = next(k for k, (x, y) in enumerate(zip(a, b, strict=True)) if x != y)
+            return f"{field}[{k}] is {a[k]} in the plan's copy, {b[k]} in the instance"
+        return f"{field} is {a} in the plan's copy, {b} in the instance"
+    return None

@@ -26,6 +26,7 @@ from rearrange.instance import (
     format_validation_error,
     parse_instance,
     read_text,
+    write_text_atomic,
 )
 
 PLAN_FORMAT = "rearrangement-plan/1"
@@ -141,7 +142,8 @@ class Plan(BaseModel):
         return json.dumps(self.to_json_dict(), indent=2, allow_nan=False)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.dumps() + "\n")
+        """Write the plan file (atomically; :class:`OutputError` if it cannot)."""
+        write_text_atomic(path, self.dumps() + "\n")
 
 
 def _jsonable(value: Any) -> Any:

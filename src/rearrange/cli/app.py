@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import NoReturn
 
@@ -30,7 +31,33 @@ def fail(message: str, code: int = 2) -> NoReturn:
 
 
 def echo_err(message: str) -> None:
-    print(message, file=sys.stderr)
+    """Print ``message`` on stderr as exactly one line."""
+    print(" ".join(message.splitlines()), file=sys.stderr)
+
+
+def emit(text: str = "", end: str = "\n") -> None:
+    """Print ``text`` on stdout now; a failed write (full disk, closed pipe) is a one-line error.
+
+    Flushing at once means the error is found here, where it can be reported, and not when
+    the interpreter exits (a traceback-like "Exception ignored" and exit code 120).
+    """
+    try:
+        sys.stdout.write(text + end)
+        sys.stdout.flush()
+    except OSError as err:
+        stdout_failed(err)
+
+
+def stdout_failed(err: OSError) -> NoReturn:
+    """Report a failed write to stdout as a one-line error, dropping what could not be written."""
+    try:  # point fd 1 at /dev/null so the interpreter's final flush has somewhere to go
+        fd = sys.stdout.fileno()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # captured or already closed: nothing to do
+        pass
+    fail(f"cannot write to standard output: {err.strerror or err}")
 
 
 @app.command()
@@ -38,7 +65,7 @@ def version() -> None:
     """Print the package version."""
     from rearrange import __version__
 
-    print(__version__)
+    emit(__version__)
 
 
 @app.callback()

@@ -13,17 +13,16 @@ from typing import Annotated
 
 import typer
 
-from rearrange.cli.app import app, fail
+from rearrange.cli.app import app, emit, fail
 
 
 def _write_or_print(text: str, output: Path | None) -> None:
+    from rearrange.instance import write_text_atomic
+
     if output is None:
-        print(text)
-        return
-    try:
-        output.write_text(text + "\n")
-    except OSError as err:
-        fail(f"cannot write {output}: {err.strerror or err}")
+        emit(text)
+    else:
+        write_text_atomic(output, text + "\n")  # OutputError -> one line, exit 2 (cli.main)
 
 
 @app.command()
@@ -62,13 +61,29 @@ def generate(
 @app.command()
 def check(
     plan: Annotated[Path, typer.Argument(help="A rearrangement-plan/1 JSON file.")],
+    instance: Annotated[
+        Path | None,
+        typer.Option(
+            "--instance",
+            help="Check against this instance file, not just the copy the plan carries "
+            "(a plan whose copy differs from it is invalid).",
+        ),
+    ] = None,
 ) -> None:
     """Replay a plan against the exact geometry: exit 0 if valid, 1 with the first violation."""
-    from rearrange.check import check_plan
+    from rearrange.check import check_plan, instance_difference
+    from rearrange.instance import load_instance
     from rearrange.plan import load_plan
 
-    report = check_plan(load_plan(plan))  # PlanError -> one line, exit 2 (cli.main)
-    print(report.summary())
+    the_plan = load_plan(plan)  # PlanError -> one line, exit 2 (cli.main)
+    if instance is not None:
+        original = load_instance(instance)
+        difference = instance_difference(the_plan.instance, original)
+        if difference is not None:
+            emit(f"invalid plan: it was not made for {instance}: {difference}")
+            raise typer.Exit(1)
+    report = check_plan(the_plan)
+    emit(report.summary())
     if not report.valid:
         raise typer.Exit(1)
 
@@ -82,7 +97,7 @@ def schema(
 
     if kind not in SCHEMA_FILES:
         fail(f"unknown schema {kind!r}: choose one of {', '.join(SCHEMA_FILES)}")
-    print(schema_text(kind), end="")  # type: ignore[arg-type]
+    emit(schema_text(kind), end="")  # type: ignore[arg-type]
 
 
 @app.command()
@@ -112,9 +127,9 @@ def graph(
         "build_seconds": float(g.build_seconds),
     }
     if as_json:
-        print(json.dumps(info))
+        emit(json.dumps(info))
         return
-    print(
+    emit(
         f"{info['faces']} faces, {info['adjacencies']} adjacencies, {info['poses']} poses "
         f"({inst.n} objects), built in {1000 * info['build_seconds']:.1f} ms"
     )

@@ -7,12 +7,15 @@ suffix that is not .png/.svg/.pdf/.gif/.mp4, bad --fps/--duration), with one lin
 from __future__ import annotations
 
 import math
+import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from rearrange.cli.app import app, fail
+from rearrange.cli.app import app, emit, fail
 
 
 @app.command()
@@ -39,6 +42,7 @@ def render(
     ] = None,
 ) -> None:
     """Draw an instance or a plan; a plan to .gif/.mp4 is animated move by move."""
+    from rearrange.viz.animate import MAX_FPS
     from rearrange.viz.render import RenderError, check_output, render_to_file
     from rearrange.viz.source import load_source
 
@@ -46,17 +50,38 @@ def render(
         check_output(output)
     except RenderError as err:
         fail(str(err))
-    if fps < 1:
-        fail(f"--fps must be >= 1, got {fps}")
+    if not 1 <= fps <= MAX_FPS:
+        fail(f"--fps must be between 1 and {MAX_FPS}, got {fps}")
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         fail(f"--duration must be a positive number of seconds, got {duration:g}")
     if width is not None and not 64 <= width <= 8000:
         fail(f"--width must be between 64 and 8000 pixels, got {width}")
     source = load_source(file)  # InstanceError -> one line, exit 2 (cli.main)
     try:
-        render_to_file(source, output, regions=regions, fps=fps, duration=duration, width_px=width)
+        with terminate_as_interrupt():  # SIGTERM runs the clean-up of temporary files too
+            render_to_file(
+                source, output, regions=regions, fps=fps, duration=duration, width_px=width
+            )
     except RenderError as err:
         fail(str(err))
     except OSError as err:
         fail(f"cannot write {output}: {err.strerror or err}")
-    print(f"wrote {output}")
+    emit(f"wrote {output}")
+
+
+@contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """While inside, SIGTERM raises ``KeyboardInterrupt`` so ``finally`` blocks still run."""
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -14,7 +14,7 @@ from typing import Annotated, Any
 
 import typer
 
-from rearrange.cli.app import app, fail
+from rearrange.cli.app import app, emit, fail
 
 
 def parse_param(text: str) -> tuple[str, Any]:
@@ -29,6 +29,17 @@ def parse_param(text: str) -> tuple[str, Any]:
     except ValueError:
         value = raw
     return key, value
+
+
+def parse_params(texts: list[str]) -> dict[str, Any]:
+    """Every ``--param key=value``; a key given twice is an error (not "the last one wins")."""
+    params: dict[str, Any] = {}
+    for text in texts:
+        key, value = parse_param(text)
+        if key in params:
+            fail(f"--param {key} is given twice ({params[key]!r} and {value!r}): give it once")
+        params[key] = value
+    return params
 
 
 @app.command()
@@ -59,7 +70,7 @@ def solve(
 ) -> None:
     """Plan the rearrangement of an instance and write the plan."""
     from rearrange import examples
-    from rearrange.instance import load_instance
+    from rearrange.instance import check_writable, load_instance
     from rearrange.planners.base import PlannerOptionError
     from rearrange.planners.run import DEFAULT_PLANNER
     from rearrange.planners.run import solve as run_solve
@@ -70,14 +81,23 @@ def solve(
         fail(f"--time-limit must be a finite number of seconds > 0, got {time_limit:g}")
     if seed < 0:
         fail(f"--seed must be >= 0, got {seed}")
-    params = dict(parse_param(p) for p in (param or []))
-    if render is not None:  # a bad picture name must not cost a whole solve
+    if planner is not None and not planner.strip():
+        fail("--planner is empty: name a planner (see: rearrange planners)")
+    params = parse_params(param or [])
+    # a bad output or picture name must not cost a whole solve
+    inputs = [instance] if instance is not None else []
+    if output is not None:
+        check_writable(output, inputs)
+    if render is not None:
         from rearrange.viz import RenderError, check_output
 
         try:
             check_output(render)
         except RenderError as err:
             fail(str(err))
+        check_writable(render, inputs)
+        if output is not None and check_writable(output) == check_writable(render):
+            fail(f"--render and --output are both {output}: give them different names")
     inst = load_instance(instance) if instance is not None else examples.load(example or "")
     name = planner or DEFAULT_PLANNER
     try:
@@ -88,10 +108,7 @@ def solve(
         fail(str(err))
     plan = outcome.plan
     if output is not None:
-        try:
-            plan.save(output)
-        except OSError as err:
-            fail(f"cannot write {output}: {err.strerror or err}")
+        plan.save(output)  # OutputError -> one line, exit 2 (cli.main)
     st = plan.stats
     line = (
         f"{plan.status}: {st.get('transfers', 0)} transfers, {st.get('buffers_used', 0)} buffers, "
@@ -100,7 +117,7 @@ def solve(
     )
     if st.get("message"):
         line += f"; {st['message']}"
-    print(line)
+    emit(line)
     if render is not None:
         from rearrange.viz import render_to_file
 
@@ -132,4 +149,4 @@ def planners() -> None:
         line = f"{name}{default}: [{', '.join(flags)}] {cls.summary}; parameters: {ptext}"
         if cap.notes:
             line += f"; {cap.notes}"
-        print(line)
+        emit(line)

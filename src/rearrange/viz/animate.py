@@ -35,6 +35,11 @@ SECONDS_PER_WORKSPACE = 2.5
 MAX_DEFAULT_SECONDS = 30.0
 #: Fastest frame rate a GIF may use (viewers slow down delays below 20 ms).
 GIF_MAX_FPS = 50
+#: Fastest frame rate of any animation.
+MAX_FPS = 1000
+#: Most frames of any animation (an MP4 counts every frame, a GIF each hold as one): about
+#: 17 minutes at 20 fps, and a few hours to draw.
+MAX_FRAMES = 20_000
 CAPTION_PX = 44
 #: GIF palette index kept free for "unchanged" pixels of delta frames (colours use 0..254).
 _TRANSPARENT = 255
@@ -127,7 +132,19 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
         raise AnimationError(f"fps must be a whole number >= 1, got {fps!r}")
     if duration is not None and not (np.isfinite(duration) and duration > 0):
         raise AnimationError(f"duration must be a positive number of seconds, got {duration!r}")
+    if fps > MAX_FPS:
+        raise AnimationError(f"fps {fps} is too fast: at most {MAX_FPS} frames per second")
     fps = int(fps)
+    if len(plan.moves) + 2 > MAX_FRAMES:
+        raise AnimationError(
+            f"the plan has {len(plan.moves)} moves, too many to animate (one frame each): "
+            f"at most {MAX_FRAMES - 2}; render it as a still instead"
+        )
+    if duration is not None and round(duration * fps) > MAX_FRAMES:
+        raise AnimationError(
+            f"{duration:g} s at {fps} fps is {round(duration * fps)} frames; at most "
+            f"{MAX_FRAMES} are supported: lower the duration or the fps"
+        )
     lengths = [path_length(path_points(m)) for m in plan.moves]
     if duration is None:
         hold_frames = max(1, round(HOLD_SECONDS * fps))
@@ -138,7 +155,13 @@ def plan_timeline(plan: PlanLike, fps: int = 20, duration: float | None = None) 
     else:
         hold_frames = max(1, round(min(HOLD_SECONDS, 0.1 * duration) * fps))
         motion_frames = _allocate(lengths, round(duration * fps) - 2 * hold_frames)
-    return Timeline(fps=fps, hold_frames=hold_frames, move_frames=tuple(motion_frames))
+    timeline = Timeline(fps=fps, hold_frames=hold_frames, move_frames=tuple(motion_frames))
+    if timeline.total_frames > MAX_FRAMES:
+        raise AnimationError(
+            f"the animation would have {timeline.total_frames} frames at {fps} fps; at most "
+            f"{MAX_FRAMES} are supported: lower the fps or give a shorter duration"
+        )
+    return timeline
 
 
 def caption_for(plan: PlanLike, frame: Frame, flags: list[bool]) -> str:

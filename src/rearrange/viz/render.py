@@ -10,9 +10,9 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from rearrange.instance import Instance
+from rearrange.instance import Instance, OutputError, check_writable
 from rearrange.viz import style
-from rearrange.viz.animate import AnimationError, animate_plan
+from rearrange.viz.animate import AnimationError, animate_plan, plan_timeline
 from rearrange.viz.instance import draw_instance
 from rearrange.viz.layout import make_layout
 from rearrange.viz.moves import buffer_ends, buffer_flags
@@ -41,8 +41,10 @@ def check_output(out: str | Path) -> str:
             f"cannot render to {p.name}: {shown} is not a picture type; "
             "use .png, .svg, .pdf, .gif or .mp4"
         )
-    if not p.parent.is_dir():
-        raise RenderError(f"cannot write {p}: directory {p.parent} does not exist")
+    try:
+        check_writable(p)
+    except OutputError as err:
+        raise RenderError(str(err)) from None
     return suffix
 
 
@@ -167,6 +169,10 @@ def render_to_file(
                 f"cannot animate an instance into {out.name}: it has no moves; "
                 "give a plan, or render the instance to .png, .svg or .pdf"
             )
+        try:
+            plan_timeline(source, fps, duration)  # refuse a bad frame budget before any work
+        except AnimationError as err:
+            raise RenderError(str(err)) from None
         graph = region_graph_for(source) if regions else None
         try:
             animate_plan(
@@ -184,7 +190,12 @@ def render_to_file(
             raise RenderError(str(err)) from None
         return out
     fig = still_figure(source, regions=regions, width_px=width_px or 800, dpi=dpi)
-    fig.savefig(out, dpi=dpi, format=suffix[1:], metadata=_metadata(suffix))
+    tmp = out.with_name(out.name + ".part")
+    try:  # through a temporary file: a failure leaves no half-written picture
+        fig.savefig(tmp, dpi=dpi, format=suffix[1:], metadata=_metadata(suffix))
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
     return out
 
 

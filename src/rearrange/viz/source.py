@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Protocol
 
-from rearrange.instance import INSTANCE_FORMAT, Instance, InstanceError, parse_instance
+from rearrange.instance import (
+    INSTANCE_FORMAT,
+    Instance,
+    InstanceError,
+    decode_json,
+    parse_instance,
+    read_text,
+)
 from rearrange.plan import PLAN_FORMAT, parse_plan
 
 
@@ -45,14 +51,7 @@ def parse_source(data: Any) -> Instance | PlanLike:
 def load_source(path: str | Path) -> Instance | PlanLike:
     """Read an instance or plan file; raise :class:`InstanceError` naming the problem."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as err:
-        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise InstanceError(f"{p} is not valid JSON: {err}") from None
+    data = decode_json(read_text(p), str(p))
     try:
         return parse_source(data)
     except InstanceError as err:
