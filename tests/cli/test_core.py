@@ -182,3 +182,174 @@ def test_console_script_round_trip(tmp_path: Path) -> None:
     )
     assert bad.returncode == 2
     assert bad.stderr == "error: --objects must be >= 1, got 0\n"
+
+
+# -------------------------------------------- issue 11: check --instance (an edited copy)
+def plan_and_instance(tmp_path: Path) -> tuple[Path, Path, dict]:
+    plan = json.loads(examples.path("swap-and-shift", "plan").read_text())
+    inst_file = tmp_path / "i.json"
+    inst_file.write_text(json.dumps(plan["instance"]))
+    return tmp_path / "p.json", inst_file, plan
+
+
+def test_check_against_the_posed_instance(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan_file, inst_file, plan = plan_and_instance(tmp_path)
+    plan_file.write_text(json.dumps(plan))
+    code, out, err = run(capsys, "check", str(plan_file), "--instance", str(inst_file))
+    assert (code, err) == (0, "") and out.startswith("valid plan")
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (lambda i: i.update(radius=i["radius"] / 2), "radius is 0.5 in the plan's copy, 1.0"),
+        (lambda i: i["goals"].reverse(), "goals[0] is"),
+        (lambda i: (i["starts"].pop(), i["goals"].pop()), "copy has 2 goals, the instance 3"),
+        (lambda i: i["workspace"].update(width=100), "workspace is"),
+    ],
+)
+def test_a_plan_whose_copy_of_the_instance_was_edited_fails(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], edit: object, expected: str
+) -> None:
+    plan_file, inst_file, plan = plan_and_instance(tmp_path)
+    edit(plan["instance"])  # type: ignore[operator]
+    plan["moves"] = [m for m in plan["moves"] if m["object"] < len(plan["instance"]["starts"])]
+    plan_file.write_text(json.dumps(plan))
+    code, out, err = run(capsys, "check", str(plan_file), "--instance", str(inst_file))
+    assert (code, err) == (1, "")
+    assert out.startswith(f"invalid plan: it was not made for {inst_file}: ") and expected in out
+
+
+def test_metadata_of_the_copy_may_differ(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan_file, inst_file, plan = plan_and_instance(tmp_path)
+    plan["instance"]["metadata"] = {"note": "solved on a train"}
+    plan_file.write_text(json.dumps(plan))
+    code, _, _ = run(capsys, "check", str(plan_file), "--instance", str(inst_file))
+    assert code == 0
+
+
+def test_check_instance_must_be_an_instance(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan_file, _, plan = plan_and_instance(tmp_path)
+    plan_file.write_text(json.dumps(plan))
+    code, _, err = run(capsys, "check", str(plan_file), "--instance", str(plan_file))
+    assert code == 2
+    one_line_error(err, "p.json")
+
+
+# ------------------------------------------------- issue 11: stdout to a full disk, limits
+class FullDisk:
+    """A standard output on a full disk: every write fails with ENOSPC."""
+
+    def write(self, text: str) -> int:
+        raise OSError(28, "No space left on device")
+
+    def flush(self) -> None:
+        raise OSError(28, "No space left on device")
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["schema", "plan"],
+        ["generate", "-n", "3", "-d", "0.1"],
+        ["solve", "--example", "l-with-post", "-p", "dfs_dp"],
+        ["check", str(examples.path("swap-and-shift", "plan"))],
+        ["graph", "--example", "l-with-post"],
+        ["planners"],
+        ["version"],
+    ],
+)
+def test_a_full_stdout_is_a_one_line_error(
+    args: list[str], capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from rearrange.cli import main
+
+    monkeypatch.setattr(sys, "stdout", FullDisk())
+    code = main(args)
+    err = capsys.readouterr().err
+    assert code == 2
+    one_line_error(err, "cannot write to standard output: No space left on device")
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("args", [["schema", "plan"], ["generate", "-n", "3", "-d", "0.1"]])
+def test_console_script_to_dev_full(args: list[str]) -> None:
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([*RUN, *args], stdout=full, stderr=subprocess.PIPE, text=True)
+    assert done.returncode == 2
+    one_line_error(done.stderr, "cannot write to standard output")
+
+
+NESTED = "[" * 100_000 + "]" * 100_000
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["solve", "{f}"],
+        ["check", "{f}"],
+        ["graph", "{f}"],
+        ["render", "{f}", "-o", "{tmp}/a.png"],
+        ["check", str(examples.path("swap-and-shift", "plan")), "--instance", "{f}"],
+    ],
+)
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (NESTED, "nested 100000 levels deep; at most 64 are supported"),
+        ('{"format": "rearrangement-instance/1", "radius": ' + "7" * 5000 + "}",
+         "an integer has 5000 digits; at most 300 are supported"),
+        ('{"format": "rearrangement-plan/1", "stats": ' + '{"a":' * 70 + "1" + "}" * 70 + "}",
+         "nested 71 levels deep"),
+    ],
+)  # fmt: skip
+def test_hostile_files_give_one_line(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    command: list[str],
+    text: str,
+    expected: str,
+) -> None:
+    f = tmp_path / "hostile.json"
+    f.write_text(text)
+    code, _, err = run(capsys, *[a.format(f=f, tmp=tmp_path) for a in command])
+    assert code == 2
+    one_line_error(err, expected)
+
+
+def test_binary_files_give_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    f = tmp_path / "noise.json"
+    f.write_bytes(bytes(range(256)) * 8)
+    for command in (["render", str(f), "-o", str(tmp_path / "a.png")], ["check", str(f)]):
+        code, _, err = run(capsys, *command)
+        assert code == 2
+        one_line_error(err, "it is not UTF-8 text")
+
+
+@pytest.mark.parametrize(
+    ("workspace", "radius", "expected"),
+    [
+        ({"width": 1e155, "height": 8}, 1, "workspace.width is 1e+155: magnitudes above 1e+100"),
+        ({"width": 10, "height": 8}, 1e-200, "radius is 1e-200: radii below 1e-100"),
+    ],
+)
+def test_graph_refuses_what_doubles_cannot_hold(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    workspace: dict,
+    radius: float,
+    expected: str,
+) -> None:
+    f = tmp_path / "i.json"
+    inst = {"format": "rearrangement-instance/1", "workspace": workspace, "radius": radius,
+            "starts": [[3, 4]], "goals": [[5, 4]]}  # fmt: skip
+    f.write_text(json.dumps(inst))
+    code, _, err = run(capsys, "graph", str(f))
+    assert code == 2
+    one_line_error(err, expected)

@@ -70,7 +70,7 @@ def test_plan_gif_follows_fps_and_duration(
     [
         (["-o", "{tmp}/x.jpg"], ["'.jpg' is not a picture type", ".png, .svg, .pdf, .gif or .mp4"]),
         (["-o", "{tmp}/x"], ["no suffix"]),
-        (["-o", "{tmp}/x.gif", "--fps", "0"], ["--fps must be >= 1"]),
+        (["-o", "{tmp}/x.gif", "--fps", "0"], ["--fps must be between 1 and 1000, got 0"]),
         (["-o", "{tmp}/x.gif", "--duration", "-1"], ["--duration must be a positive"]),
         (["-o", "{tmp}/x.gif", "--fps", "60"], ["too fast for a GIF"]),
         (["-o", "{tmp}/no/x.png"], ["does not exist"]),
@@ -119,3 +119,62 @@ def test_console_script_renders_regions(tmp_path: Path) -> None:
         timeout=120,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+
+
+# -------------------------------------------------- issue 11: frame caps and no .part files
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["-o", "{tmp}/a.gif", "--duration", "1e9", "--fps", "1"], "at most 20000 are supported"),
+        (["-o", "{tmp}/a.mp4", "--fps", "1000000"], "--fps must be between 1 and 1000"),
+        (["-o", "{tmp}/a.mp4", "--fps", "1000", "--duration", "60"], "60000 frames"),
+    ],
+)
+def test_frame_caps_are_clear_errors_and_leave_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], expected: str
+) -> None:
+    code, _, err = run(capsys, "render", PLAN, *[a.format(tmp=tmp_path) for a in args])
+    assert code == 2
+    one_line_error(err, expected)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_still_leaves_no_part_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from matplotlib.figure import Figure
+
+    def full_disk(self: Figure, fname: object, **kwargs: object) -> None:
+        Path(str(fname)).write_bytes(b"half a picture")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", full_disk)
+    code, _, err = run(capsys, "render", PLAN, "-o", str(tmp_path / "a.png"))
+    assert code == 2
+    one_line_error(err, "No space left on device")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sigterm_while_animating_leaves_no_part_file(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    out = tmp_path / "long.mp4"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rearrange", "render", PLAN, "-o", str(out), "--duration", "600",
+         "--fps", "30", "--width", "320"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        for _ in range(1200):  # wait (up to 2 minutes) until the animation is being written
+            if list(tmp_path.glob("*.part*")) or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert list(tmp_path.glob("*.part*")), "the animation never started"
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    one_line_error(err, "interrupted: ", "long.mp4 was not written")
+    assert list(tmp_path.iterdir()) == []

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -143,3 +144,118 @@ def test_real_console_script_runs(tmp_path: Path) -> None:
     )
     assert bad.returncode == 2
     assert len(bad.stderr.strip().splitlines()) == 1
+
+
+# -------------------------------------------------- issue 11: outputs checked before solving
+def instance_file(tmp_path: Path) -> Path:
+    from rearrange import examples
+
+    path = tmp_path / "i.json"
+    examples.load("l-with-post").save(path)
+    return path
+
+
+def test_solve_refuses_to_overwrite_its_instance(tmp_path: Path, capsys) -> None:
+    inst = instance_file(tmp_path)
+    before = inst.read_text()
+    for same in (str(inst), str(tmp_path / "." / "i.json")):
+        assert main(["solve", str(inst), "-o", same]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "it is the input file" in err
+    assert inst.read_text() == before
+
+
+@pytest.mark.parametrize(
+    ("output", "needle"),
+    [
+        ("{tmp}/missing/p.json", "directory {tmp}/missing does not exist"),
+        ("{tmp}", "it is a directory"),
+        ("{tmp}/i.json/p.json", "is not a directory"),
+    ],
+)
+def test_unwritable_output_is_found_before_solving(
+    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch, output: str, needle: str
+) -> None:
+    import rearrange.planners.run as run_module
+
+    def no_solving(*args: object, **kwargs: object) -> None:
+        raise AssertionError("solved although the output cannot be written")
+
+    monkeypatch.setattr(run_module, "solve", no_solving)
+    inst = instance_file(tmp_path)
+    assert main(["solve", str(inst), "-o", output.format(tmp=tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle.format(tmp=tmp_path) in err, err
+
+
+def test_a_folder_that_takes_no_new_file_is_found_before_solving(
+    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tempfile
+
+    import rearrange.planners.run as run_module
+
+    inst = instance_file(tmp_path)
+    monkeypatch.setattr(run_module, "solve", None)  # calling it would be a TypeError
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    assert main(["solve", str(inst), "-o", str(tmp_path / "p.json")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: cannot write {tmp_path / 'p.json'}: Permission denied\n"
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write into a read-only folder")
+def test_read_only_folder_is_found_before_solving(tmp_path: Path, capsys) -> None:
+    inst = instance_file(tmp_path)
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:
+        assert main(["solve", str(inst), "-o", str(locked / "p.json")]) == 2
+    finally:
+        locked.chmod(0o755)
+    assert "cannot write" in capsys.readouterr().err
+
+
+def test_a_failed_write_leaves_the_old_plan_and_no_temporary_file(
+    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import os as os_module
+
+    out = tmp_path / "p.json"
+    out.write_text("old")
+    inst = instance_file(tmp_path)
+
+    def full_disk(src: object, dst: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os_module, "replace", full_disk)
+    assert main(["solve", str(inst), "-o", str(out)]) == 2
+    assert "No space left on device" in capsys.readouterr().err
+    assert out.read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["i.json", "p.json"]
+
+
+def test_render_and_output_must_differ(tmp_path: Path, capsys) -> None:
+    inst = instance_file(tmp_path)
+    out = str(tmp_path / "p.png")
+    assert main(["solve", str(inst), "-o", out, "--render", out]) == 2
+    assert "--render and --output are both" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- issue 11: planner flags
+def test_an_empty_planner_name_is_an_error(capsys) -> None:
+    assert main(["solve", "--example", "l-with-post", "-p", ""]) == 2
+    assert capsys.readouterr().err == (
+        "error: --planner is empty: name a planner (see: rearrange planners)\n"
+    )
+
+
+def test_a_repeated_param_is_an_error(capsys) -> None:
+    args = ["solve", "--example", "l-with-post", "-p", "dfs_dp"]
+    assert main([*args, "--param", "pruning=true", "--param", "pruning=false"]) == 2
+    err = capsys.readouterr().err
+    assert err == "error: --param pruning is given twice (True and False): give it once\n"

@@ -212,3 +212,48 @@ def test_gif_delays_add_up_at_awkward_rates(swap_plan: Plan, tmp_path: Path) -> 
             delays.append(im.info["duration"])
     assert sum(delays) == 2000 and set(delays[1:-1]) <= {60, 70}
     assert [p.name for p in tmp_path.iterdir()] == ["p.gif"]  # no temporary left behind
+
+
+# ------------------------------------------------------------- issue 11: frame budget caps
+@pytest.mark.parametrize(
+    ("fps", "duration", "expected"),
+    [
+        (1, 1e9, "1e+09 s at 1 fps is 1000000000 frames; at most 20000 are supported"),
+        (1_000_000, None, "fps 1000000 is too fast: at most 1000 frames per second"),
+        (1000, 21.0, "21 s at 1000 fps is 21000 frames"),
+        (1000, None, "30 s at 1000 fps is 30000 frames"),
+    ],
+)
+def test_frame_budget_is_capped(
+    swap_plan: Plan, fps: int, duration: float | None, expected: str
+) -> None:
+    if duration is None and fps == 1000:  # a long plan at the default pace: 30 s of frames
+        swap_plan = swap_plan.model_copy(update={"moves": swap_plan.moves * 40})
+    with pytest.raises(AnimationError, match=expected.replace("+", r"\+")):
+        plan_timeline(swap_plan, fps, duration)
+
+
+def test_too_many_moves_to_animate(swap_plan: Plan) -> None:
+    many = swap_plan.model_copy(update={"moves": swap_plan.moves * 5000})
+    with pytest.raises(AnimationError, match="the plan has 20000 moves, too many to animate"):
+        plan_timeline(many, 20)
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_a_failure_while_writing_leaves_no_part_file(
+    swap_plan: Plan, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, suffix: str
+) -> None:
+    from rearrange.viz import animate
+
+    real = animate.render_frames
+
+    def failing(*args: object, **kwargs: object):  # type: ignore[no-untyped-def]
+        frames = real(*args, **kwargs)  # type: ignore[arg-type]
+        yield next(frames)
+        yield next(frames)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(animate, "render_frames", failing)
+    with pytest.raises(OSError, match="No space left"):
+        animate_plan(swap_plan, tmp_path / f"a{suffix}", width_px=160)
+    assert list(tmp_path.iterdir()) == []

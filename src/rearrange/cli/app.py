@@ -57,6 +57,7 @@ def stdout_failed(err: OSError) -> NoReturn:
         os.close(devnull)
     except (OSError, ValueError, AttributeError):  # captured or already closed: nothing to do
         pass
+    sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - what is left to print goes nowhere
     fail(f"cannot write to standard output: {err.strerror or err}")
 
 

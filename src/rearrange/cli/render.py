@@ -66,6 +66,8 @@ def render(
         fail(str(err))
     except OSError as err:
         fail(f"cannot write {output}: {err.strerror or err}")
+    except KeyboardInterrupt:
+        fail(f"interrupted: {output} was not written", 130)
     emit(f"wrote {output}")
 
 
