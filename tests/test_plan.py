@@ -131,3 +131,11 @@ def test_docstring_examples_run() -> None:
 
     result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_a_path_point_that_is_not_a_pair_is_named() -> None:
+    # found by the CLI fuzz suite: a null point was an internal TypeError
+    data = json.loads(examples.path("swap-and-shift", "plan").read_text())
+    data["moves"][1]["path"][0] = None
+    with pytest.raises(PlanError, match=r"moves\[1\]\.path\[0\] must be a pair \[x, y\], got None"):
+        parse_plan(data)

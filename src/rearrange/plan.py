@@ -67,7 +67,7 @@ class PlanMove(BaseModel):
             raise ValueError(
                 f"path has {len(v)} point(s): it needs the current centre and the new centre"
             )
-        return [_finite_point(list(p), f"path[{i}]") for i, p in enumerate(v)]
+        return [_finite_point(p, f"path[{i}]") for i, p in enumerate(v)]
 
     def points(self) -> np.ndarray:
         """The path as an array ``(m, 2)``."""
