@@ -260,7 +260,7 @@ def test_python_construction_defaults_format() -> None:
 def test_docstring_examples_run() -> None:
     import doctest
 
-    import rearrange.instance as module
+    import rearrange.instance.model as module
 
     result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
