@@ -26,6 +26,7 @@ from rearrange.instance import (
     format_validation_error,
     parse_instance,
     read_text,
+    write_text_atomic,
 )
 
 PLAN_FORMAT = "rearrangement-plan/1"
@@ -66,7 +67,7 @@ class PlanMove(BaseModel):
             raise ValueError(
                 f"path has {len(v)} point(s): it needs the current centre and the new centre"
             )
-        return [_finite_point(list(p), f"path[{i}]") for i, p in enumerate(v)]
+        return [_finite_point(p, f"path[{i}]") for i, p in enumerate(v)]
 
     def points(self) -> np.ndarray:
         """The path as an array ``(m, 2)``."""
@@ -141,7 +142,8 @@ class Plan(BaseModel):
         return json.dumps(self.to_json_dict(), indent=2, allow_nan=False)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.dumps() + "\n")
+        """Write the plan file (atomically; :class:`OutputError` if it cannot)."""
+        write_text_atomic(path, self.dumps() + "\n")
 
 
 def _jsonable(value: Any) -> Any:

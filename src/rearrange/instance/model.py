@@ -1,4 +1,4 @@
-"""Rearrangement instances: the ``rearrangement-instance/1`` format, its validation and geometry.
+"""The instance model: the ``rearrangement-instance/1`` format, its validation and geometry.
 
 An instance is a workspace (a rectangle or a polygon with holes), a disc radius, and the start
 and goal centres of every disc, plus optional candidate buffer centres.  Loading validates
@@ -16,118 +16,24 @@ from typing import Any, Literal
 
 import numpy as np
 import shapely
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 from shapely.geometry import Polygon, box
 
+from rearrange.instance.files import write_text_atomic
+from rearrange.instance.values import (
+    MAX_MAGNITUDE_OVER_RADIUS,
+    MIN_RADIUS,
+    RELATIVE_TOLERANCE,
+    ULP_TOLERANCE,
+    Point,
+    _finite_point,
+    _positive_number,
+    _reject_non_finite,
+    distinct_digits,
+)
+from rearrange.instance.workspace import PolygonWorkspace, RectangleWorkspace
+
 INSTANCE_FORMAT = "rearrangement-instance/1"
-
-#: Relative tolerance (times the workspace size) used by validation and the plan checker.
-RELATIVE_TOLERANCE = 1e-9
-
-Point = tuple[float, float]
-
-
-class InstanceError(ValueError):
-    """A rearrangement instance (or the file holding it) is invalid; the message says why."""
-
-
-def _finite_point(value: Any, where: str) -> Point:
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise ValueError(f"{where} must be a pair [x, y], got {value!r}")
-    out = []
-    for axis, v in zip("xy", value, strict=True):
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise ValueError(f"{where} {axis} must be a number, got {v!r}")
-        if not math.isfinite(v):
-            raise ValueError(f"{where} {axis} is {v}, which is not a finite number")
-        out.append(float(v))
-    return (out[0], out[1])
-
-
-def _reject_non_finite(value: Any, where: str) -> None:
-    """Raise if a JSON-like value holds NaN or infinity (which JSON cannot carry)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ValueError(f"{where} is {value}, which is not a finite number")
-    if isinstance(value, dict):
-        for k, v in value.items():
-            _reject_non_finite(v, f"{where}.{k}")
-    elif isinstance(value, list | tuple):
-        for i, v in enumerate(value):
-            _reject_non_finite(v, f"{where}[{i}]")
-
-
-def _positive_number(value: Any, where: str) -> float:
-    """``value`` as a float if it is a finite, strictly positive JSON number (not a bool/str)."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"{where} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{where} is {value}, which is not a finite number")
-    if value <= 0:
-        raise ValueError(f"{where} must be greater than 0, got {value!r}")
-    return float(value)
-
-
-class RectangleWorkspace(BaseModel):
-    """The axis-aligned rectangle ``[0, width] x [0, height]``."""
-
-    model_config = ConfigDict(extra="forbid")
-    width: float = Field(gt=0, allow_inf_nan=False)
-    height: float = Field(gt=0, allow_inf_nan=False)
-
-    @field_validator("width", "height", mode="before")
-    @classmethod
-    def _check_side(cls, v: Any, info: Any) -> Any:
-        return _positive_number(v, f"workspace.{info.field_name}")
-
-    def shape(self) -> Polygon:
-        return box(0.0, 0.0, self.width, self.height)
-
-
-class PolygonWorkspace(BaseModel):
-    """A simple polygon (counter-clockwise or not) with optional holes (fixed obstacles)."""
-
-    model_config = ConfigDict(extra="forbid")
-    polygon: list[Point]
-    holes: list[list[Point]] = Field(default_factory=list)
-
-    @field_validator("polygon", mode="before")
-    @classmethod
-    def _check_outline(cls, v: Any) -> Any:
-        if not isinstance(v, list) or len(v) < 3:
-            raise ValueError("workspace.polygon needs at least 3 vertices [x, y]")
-        return [_finite_point(p, f"workspace.polygon[{i}]") for i, p in enumerate(v)]
-
-    @field_validator("holes", mode="before")
-    @classmethod
-    def _check_holes(cls, v: Any) -> Any:
-        if not isinstance(v, list):
-            raise ValueError("workspace.holes must be a list of polygons")
-        out = []
-        for h, ring in enumerate(v):
-            if not isinstance(ring, list) or len(ring) < 3:
-                raise ValueError(f"workspace.holes[{h}] needs at least 3 vertices [x, y]")
-            out.append([_finite_point(p, f"workspace.holes[{h}][{i}]") for i, p in enumerate(ring)])
-        return out
-
-    @model_validator(mode="after")
-    def _check_valid(self) -> PolygonWorkspace:
-        poly = self.shape()
-        if not poly.is_valid:
-            reason = shapely.is_valid_reason(poly)
-            raise ValueError(f"workspace polygon is invalid: {reason}")
-        if poly.area <= 0:
-            raise ValueError("workspace polygon has zero area")
-        return self
-
-    def shape(self) -> Polygon:
-        return Polygon(self.polygon, self.holes)
 
 
 class Instance(BaseModel):
@@ -181,7 +87,10 @@ class Instance(BaseModel):
     @field_validator("radius", mode="before")
     @classmethod
     def _check_radius(cls, v: Any) -> Any:
-        return _positive_number(v, "radius")
+        r = _positive_number(v, "radius")
+        if r < MIN_RADIUS:
+            raise ValueError(f"radius is {r:.6g}: radii below {MIN_RADIUS:g} are not supported")
+        return r
 
     @field_validator("starts", "goals", "buffers", mode="before")
     @classmethod
@@ -205,6 +114,12 @@ class Instance(BaseModel):
             )
         if not self.starts:
             raise ValueError("starts is empty: an instance needs at least one object")
+        if self.magnitude > MAX_MAGNITUDE_OVER_RADIUS * self.radius:
+            raise ValueError(
+                f"the workspace reaches {self.magnitude:.6g} from the origin, more than "
+                f"{MAX_MAGNITUDE_OVER_RADIUS:g} x the radius ({self.radius:.6g}): doubles cannot "
+                "hold such coordinates precisely enough; translate or scale the instance"
+            )
         tol = self.tolerance
         for name in ("starts", "goals", "buffers"):
             pts = np.asarray(getattr(self, name), dtype=float).reshape(-1, 2)
@@ -218,9 +133,10 @@ class Instance(BaseModel):
             if len(pts) > 1:
                 i, j, dist = _closest_pair_below(pts, 2 * self.radius - tol)
                 if i >= 0:
+                    found, needed = distinct_digits(dist, 2 * self.radius)
                     raise ValueError(
-                        f"{name}[{i}] and {name}[{j}] overlap: their centres are {dist:.6g} "
-                        f"apart, at least {2 * self.radius:g} (2 x radius) is needed"
+                        f"{name}[{i}] and {name}[{j}] overlap: their centres are {found} "
+                        f"apart, at least {needed} (2 x radius) is needed"
                     )
         return self
 
@@ -250,9 +166,10 @@ class Instance(BaseModel):
         d = float(dist[ring, i])
         if inside[i] or on_edge[i]:
             where = "pokes out of the workspace" if ring == 0 else f"pokes into {names[ring]}"
+            found, needed = distinct_digits(d, r)
             return i, (
-                f"{where} by {r - d:.6g} (its centre is {d:.6g} from {names[ring]}, "
-                f"the radius is {r:g})"
+                f"{where} by {r - d:.6g} (its centre is {found} from {names[ring]}, "
+                f"the radius is {needed})"
             )
         for h, hole in enumerate(ws.interiors):
             if shapely.contains_xy(Polygon(hole), *pts[i]):
@@ -284,10 +201,19 @@ class Instance(BaseModel):
         x0, y0, x1, y1 = self.workspace_polygon.bounds
         return max(x1 - x0, y1 - y0)
 
+    @cached_property
+    def magnitude(self) -> float:
+        """The largest coordinate magnitude of the workspace (every disc lies inside it)."""
+        return float(np.abs(self.workspace_polygon.bounds).max())
+
     @property
     def tolerance(self) -> float:
-        """Absolute geometric tolerance: ``RELATIVE_TOLERANCE`` times the workspace size."""
-        return RELATIVE_TOLERANCE * self.size
+        """Absolute geometric tolerance of validation and checking.
+
+        ``RELATIVE_TOLERANCE`` times the radius, but at least ``ULP_TOLERANCE`` units in the
+        last place of the largest coordinate, the finest distance doubles resolve there.
+        """
+        return max(RELATIVE_TOLERANCE * self.radius, ULP_TOLERANCE * math.ulp(self.magnitude))
 
     @cached_property
     def free_space(self) -> Polygon:
@@ -322,7 +248,8 @@ class Instance(BaseModel):
         return json.dumps(self.to_json_dict(), indent=2, allow_nan=False)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.dumps() + "\n")
+        """Write the instance file (atomically; :class:`OutputError` if it cannot)."""
+        write_text_atomic(path, self.dumps() + "\n")
 
     def __hash__(self) -> int:  # frozen pydantic models with lists are not hashable by default
         return hash(self.dumps())
@@ -343,76 +270,3 @@ def _closest_pair_below(points: np.ndarray, threshold: float) -> tuple[int, int,
     order = np.lexsort((pairs[bad, 1], pairs[bad, 0]))
     k = bad[order[0]]
     return int(pairs[k, 0]), int(pairs[k, 1]), float(d[k])
-
-
-def format_validation_error(err: ValidationError, expected_format: str = INSTANCE_FORMAT) -> str:
-    """The first error of a pydantic ``ValidationError`` as one line naming the field."""
-    first = err.errors()[0]
-    parts = [str(p) for p in first["loc"] if not str(p).startswith("function-")]
-    loc = ""
-    for p in parts:  # lists index as field[3], objects as field.sub
-        loc += f"[{p}]" if p.isdigit() else (f".{p}" if loc else p)
-    msg = str(first["msg"]).removeprefix("Value error, ")
-    if first["type"] == "missing":
-        return f"missing field '{loc}'"
-    if first["type"] == "extra_forbidden":
-        return f"unknown field '{loc}'"
-    if first["type"] == "literal_error" and loc.rsplit(".", 1)[-1] == "format":
-        return f"unknown format {first.get('input')!r}: expected {expected_format!r}"
-    if not loc:
-        return msg
-    last = loc.rsplit(".", 1)[-1]
-    if msg.startswith(loc):
-        return msg
-    if msg.startswith(last):  # the validator already named the field: keep the full path
-        return loc[: len(loc) - len(last)] + msg
-    return f"{loc}: {msg}"
-
-
-def decode_json(text: str, source: str) -> Any:
-    """Decode JSON text, rejecting ``NaN``/``Infinity``; errors name ``source``."""
-    try:
-        return json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as err:
-        raise InstanceError(f"{source} is not valid JSON: {err}") from None
-    except ValueError as err:
-        raise InstanceError(f"{source}: {err}") from None
-
-
-def read_text(path: str | Path) -> str:
-    """A file's text; an unreadable file raises :class:`InstanceError` naming it."""
-    p = Path(path)
-    try:
-        return p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InstanceError(f"cannot read {p}: it is not UTF-8 text") from None
-    except OSError as err:
-        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
-
-
-def parse_instance(data: Any) -> Instance:
-    """Validate a decoded JSON value as an instance; raise :class:`InstanceError` if bad.
-
-    Unlike constructing :class:`Instance` in Python, a file must state its ``format``.
-    """
-    if not isinstance(data, dict):
-        raise InstanceError(f"an instance must be a JSON object, got {type(data).__name__}")
-    if "format" not in data:
-        raise InstanceError(f"missing field 'format' (expected {INSTANCE_FORMAT!r})")
-    try:
-        return Instance.model_validate(data)
-    except ValidationError as err:
-        raise InstanceError(format_validation_error(err)) from None
-
-
-def load_instance(path: str | Path) -> Instance:
-    """Read and validate an instance file; raise :class:`InstanceError` naming the problem."""
-    data = decode_json(read_text(path), str(path))
-    try:
-        return parse_instance(data)
-    except InstanceError as err:
-        raise InstanceError(f"{path}: {err}") from None
-
-
-def _reject_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a finite number (NaN and infinity are not allowed)")
