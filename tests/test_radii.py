@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 
 from rearrange import examples
 from rearrange.instance import Instance, InstanceError, load_instance, parse_instance
+from rearrange.instance.radii import first_overlap, positive_radii, radius_spread
 from rearrange.plan import Plan, PlanMove, parse_plan
-from rearrange.radii import first_overlap, positive_radii, radius_spread
 from rearrange.schema import json_schema
 
 MIXED: dict[str, Any] = {
@@ -208,10 +208,17 @@ def test_validation_agrees_with_a_direct_computation(
         "starts": starts,
         "goals": starts,
     }
-    tol = 1e-9 * 10
-    fits = all(r - tol <= x <= 10 - r + tol and r - tol <= y <= 10 - r + tol for x, y, r in discs)
+
+    def tol(r: float) -> float:  # radius-relative, floored at 8 ulp of the largest coordinate
+        return max(1e-7 * r, 8 * math.ulp(10.0))
+
+    fits = all(
+        r - tol(r) <= x <= 10 - r + tol(r) and r - tol(r) <= y <= 10 - r + tol(r)
+        for x, y, r in discs
+    )
     apart = all(
-        math.dist(discs[i][:2], discs[j][:2]) >= discs[i][2] + discs[j][2] - tol
+        math.dist(discs[i][:2], discs[j][:2])
+        >= discs[i][2] + discs[j][2] - tol(min(discs[i][2], discs[j][2]))
         for i in range(len(discs))
         for j in range(i + 1, len(discs))
     )

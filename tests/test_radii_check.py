@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import shapely
@@ -11,8 +13,8 @@ from hypothesis import strategies as st
 from rearrange.check import check_moves, check_plan
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance
+from rearrange.instance.radii import pair_tolerances, tolerance_for
 from rearrange.plan import Plan, PlanMove
-from rearrange.radii import pair_tolerances, tolerance_for
 
 
 def gap_instance(mover_radius: float) -> Instance:
@@ -49,10 +51,31 @@ def test_exactly_the_sum_of_the_radii_is_valid_and_just_under_is_not() -> None:
     assert v is not None and v.needed == pytest.approx(3.0 + 1e-6)
 
 
-def test_pair_tolerance_is_the_smaller_discs() -> None:
+def test_tolerances_follow_the_radius_and_a_pair_takes_the_smaller_discs() -> None:
     inst = gap_instance(1.0)
+    np.testing.assert_allclose(tolerance_for(inst, np.array([1.0, 2.0])), [1e-7, 2e-7])
+    assert tolerance_for(inst, 1.0) == inst.tolerance == max(1e-7 * 1.0, 8 * math.ulp(20.0))
     tol = pair_tolerances(inst, 2.0, np.array([1.0, 3.0]))
-    np.testing.assert_array_equal(tol, tolerance_for(inst, np.array([1.0, 2.0])))
+    np.testing.assert_allclose(tol, [1e-7, 2e-7])
+    uniform = gap_instance(1.5)  # three discs of radius 1.5
+    assert uniform.radius == 1.5 and tolerance_for(uniform, 1.5) == uniform.tolerance
+
+
+def test_a_small_discs_overlap_is_judged_at_its_own_tolerance() -> None:
+    """An overlap of 5e-7 is within a radius-10 disc's tolerance (1e-6) alone, not a pair's."""
+    inst = Instance.model_validate(
+        {
+            "workspace": {"width": 100, "height": 100},
+            "radii": [10.0, 1.0, 10.0],
+            "starts": [[20, 20], [60, 60], [50, 20]],
+            "goals": [[20, 20], [60, 60], [50, 20]],
+        }
+    )
+    big_pair = [PlanMove(object=2, path=[(50, 20), (40 - 5e-7, 20)])]
+    assert check_moves(inst, big_pair, require_goals=False).valid
+    small_pair = [PlanMove(object=2, path=[(50, 20), (60, 49 + 5e-7)])]
+    v = check_moves(inst, small_pair, require_goals=False).violation
+    assert v is not None and v.kind == "collision"
 
 
 def test_each_disc_keeps_its_own_radius_from_the_walls() -> None:
@@ -99,16 +122,20 @@ def test_verdict_matches_an_independent_oracle(
 ) -> None:
     """One two-segment move among discs of different sizes: the checker agrees with shapely."""
     inst = generate_instance(6, 0.25, width=20, height=10, seed=seed, radii_spread=(0.5, 1.5))
-    radii, tol = inst.radii, inst.tolerance
+    radii = inst.radii
     r = radii[mover]
+
+    def tol(radius: float) -> float:  # radius-relative, floored at 8 ulp of the largest coordinate
+        return max(1e-7 * radius, 8 * math.ulp(20.0))
+
     start = inst.starts[mover]
     path = [start, via, target]
     report = check_moves(inst, [PlanMove(object=mover, path=path)], require_goals=False)
     pts = np.asarray(path)  # the rectangle is convex: test the vertices against the sides
-    inside = bool(np.all(pts >= r - tol) and np.all(pts <= np.array([20, 10]) - r + tol))
+    inside = bool(np.all(pts >= r - tol(r)) and np.all(pts <= np.array([20, 10]) - r + tol(r)))
     line = shapely.LineString(path)
     clear = all(
-        line.distance(shapely.Point(p)) >= r + radii[j] - tol
+        line.distance(shapely.Point(p)) >= r + radii[j] - tol(min(r, radii[j]))
         for j, p in enumerate(inst.starts)
         if j != mover
     )

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from rearrange.bench.report import cell_summary, markdown_summary, prepare
-from rearrange.bench.runner import instance_info
+from rearrange.bench.rows import instance_info
 from rearrange.bench.store import rows_frame
 from rearrange.generation import generate_instance
 

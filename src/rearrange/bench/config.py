@@ -22,21 +22,29 @@ Examples
 
 from __future__ import annotations
 
-import glob
 import hashlib
 import importlib
 import json
 import tomllib
+from collections.abc import Iterator, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from rearrange.bench.instance_sets import (
+    FileInstances,
+    GeneratedInstances,
+    count_specs,
+    expand_files,
+    iter_specs,
+)
+from rearrange.bench.task import DEFAULT_LOG_LIMIT_MIB, DEFAULT_SOLVER
 from rearrange.instance import InstanceError, format_validation_error, load_instance
 
 if TYPE_CHECKING:
-    from rearrange.bench.runner import Task
+    from rearrange.bench.task import Task
 
 #: Statuses a run can end with (planner statuses plus the harness's own).
 STATUSES = (
@@ -56,8 +64,6 @@ STATUSES = (
 PROVED_INFEASIBLE = "proved_infeasible"
 
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
-
-DEFAULT_SOLVER = "rearrange.pipeline:solve_outcome"
 
 
 class ConfigError(ValueError):
@@ -87,40 +93,6 @@ class PlannerSpec(_Strict):
         return f"{self.name}[{inner}]"
 
 
-class GeneratedInstances(_Strict):
-    """Seeded random instances: ``count`` per cell of ``objects`` x ``density``."""
-
-    objects: list[int] = Field(min_length=1)
-    density: list[float] = Field(min_length=1)
-    count: int = Field(default=1, ge=1)
-    seed: int = Field(default=0, ge=0)
-    width: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
-    height: float = Field(default=1000.0, gt=0, allow_inf_nan=False)
-    buffers: int = Field(default=0, ge=0)
-
-    @field_validator("objects")
-    @classmethod
-    def _positive_objects(cls, v: list[int]) -> list[int]:
-        for i, n in enumerate(v):
-            if n < 1:
-                raise ValueError(f"objects[{i}] must be at least 1, got {n}")
-        return v
-
-    @field_validator("density")
-    @classmethod
-    def _density_range(cls, v: list[float]) -> list[float]:
-        for i, d in enumerate(v):
-            if not 0 < d < 1:
-                raise ValueError(f"density[{i}] must be between 0 and 1 (exclusive), got {d}")
-        return v
-
-
-class FileInstances(_Strict):
-    """Instance files: glob patterns relative to the config file's folder."""
-
-    files: list[str] = Field(min_length=1)
-
-
 class ReportOptions(_Strict):
     """How ``rearrange report`` reads the results of this experiment."""
 
@@ -147,6 +119,7 @@ class BenchConfig(_Strict):
     time_limit: float = Field(gt=0, allow_inf_nan=False)
     grace: float | None = Field(default=None, ge=0, allow_inf_nan=False)
     memory_limit: float | None = Field(default=None, gt=0, allow_inf_nan=False)
+    log_limit: float = Field(default=DEFAULT_LOG_LIMIT_MIB, gt=0, allow_inf_nan=False)
     repetitions: int = Field(default=1, ge=1)
     seed: int = Field(default=0, ge=0)
     seeds: list[int] | None = None
@@ -217,54 +190,46 @@ class BenchConfig(_Strict):
         return max(2.0, 0.1 * self.time_limit)
 
     @property
-    def run_seeds(self) -> list[int]:
-        """The seed of each repetition."""
+    def run_seeds(self) -> Sequence[int]:
+        """The seed of each repetition (a lazy range unless ``seeds`` lists them)."""
         if self.seeds is not None:
             return list(self.seeds)
-        return [self.seed + k for k in range(self.repetitions)]
+        return range(self.seed, self.seed + self.repetitions)
+
+    @property
+    def n_seeds(self) -> int:
+        """How many seeds each (instance, planner) runs with."""
+        return len(self.seeds) if self.seeds is not None else self.repetitions
 
     def instance_specs(self) -> list[dict[str, Any]]:
         """Every instance of the sweep as a picklable spec (generated ones are not built here)."""
-        specs: list[dict[str, Any]] = []
-        seen: set[str] = set()
-        base = Path(self.base_dir)
-        for block in self.instances:
-            if isinstance(block, GeneratedInstances):
-                for n in block.objects:
-                    for d in block.density:
-                        for j in range(block.count):
-                            spec = {
-                                "kind": "generated",
-                                "n_objects": n,
-                                "density": d,
-                                "width": block.width,
-                                "height": block.height,
-                                "buffers": block.buffers,
-                                "seed": block.seed + j,
-                            }
-                            spec["id"] = _generated_id(spec)
-                            if spec["id"] not in seen:
-                                seen.add(spec["id"])
-                                specs.append(spec)
-            else:
-                for path in _expand_files(block.files, base):
-                    spec = {"kind": "file", "path": str(path), "id": _file_id(path, base)}
-                    # the text travels with the run: cluster nodes need no shared file system
-                    spec["text"] = path.read_text(encoding="utf-8")
-                    if spec["id"] not in seen:
-                        seen.add(spec["id"])
-                        specs.append(spec)
-        return specs
+        return list(self.iter_instance_specs())
+
+    def iter_instance_specs(self) -> Iterator[dict[str, Any]]:
+        """:meth:`instance_specs` one at a time (a huge sweep is never held in memory)."""
+        return iter_specs(self.instances, Path(self.base_dir))
+
+    def count_instances(self) -> int:
+        """How many instances :meth:`instance_specs` gives, counted without listing them."""
+        return count_specs(self.instances, Path(self.base_dir))
+
+    def count_runs(self) -> int:
+        """How many runs the sweep has: instances x planners x seeds."""
+        return self.count_instances() * len(self.planners) * self.n_seeds
 
     def tasks(self) -> list[Task]:
         """The sweep: one :class:`Task` per (instance, planner, seed), in a stable order."""
-        from rearrange.bench.runner import Task
+        return list(self.iter_tasks())
 
-        out = []
-        for spec in self.instance_specs():
+    def iter_tasks(self) -> Iterator[Task]:
+        """:meth:`tasks` one at a time."""
+        from rearrange.bench.task import Task
+
+        seeds = self.run_seeds
+        for spec in self.iter_instance_specs():
             for planner in self.planners:
-                for seed in self.run_seeds:
-                    out.append(
+                for seed in seeds:
+                    yield (
                         Task(
                             experiment=self.name,
                             instance=spec,
@@ -276,11 +241,11 @@ class BenchConfig(_Strict):
                             time_limit=self.time_limit,
                             grace=self.grace_seconds,
                             memory_limit=self.memory_limit,
+                            log_limit=self.log_limit,
                             imports=tuple(self.imports),
                             solver=self.solver,
                         )
                     )
-        return out
 
     def to_json_dict(self) -> dict[str, Any]:
         return self.model_dump(mode="json")
@@ -320,15 +285,42 @@ def parse_config(
     return cfg
 
 
+class StoredConfig(BaseModel):
+    """The parts of a stored ``config.json`` that resuming and reporting read."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    name: str | None = None
+    report: ReportOptions = Field(default_factory=ReportOptions)
+    planners: list[PlannerSpec] = Field(default_factory=list)
+
+
+def validate_config(data: Any) -> StoredConfig:
+    """Check a configuration read back from a results folder; :class:`ConfigError` if bad."""
+    if not isinstance(data, dict):
+        raise ConfigError("not a configuration (a JSON object is needed)")
+    try:
+        return StoredConfig.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(_one_line(err)) from None
+
+
 def load_config(path: str | Path, check_planners: bool = True) -> BenchConfig:
     """Read and validate a benchmark TOML file (instance globs are relative to its folder)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        reason = getattr(err, "strerror", None) or str(err)
-        raise ConfigError(f"cannot read {p}: {reason}") from None
+    text = read_config_text(p)
     return parse_config(text, str(p), base_dir=p.parent, check_planners=check_planners)
+
+
+def read_config_text(path: str | Path) -> str:
+    """A sweep file's text; :class:`ConfigError` if it cannot be read as UTF-8 text."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"cannot read {p}: not UTF-8 text (is it a binary file?)") from None
+    except OSError as err:
+        raise ConfigError(f"cannot read {p}: {err.strerror or err}") from None
 
 
 def preset_text(name: str, quick: bool = False) -> str:
@@ -389,40 +381,16 @@ def _check_files(cfg: BenchConfig) -> None:
     for i, block in enumerate(cfg.instances):
         if isinstance(block, FileInstances):
             for j, pattern in enumerate(block.files):
-                if not _expand_files([pattern], base):
+                if not expand_files([pattern], base):
                     raise ConfigError(
                         f"instances[{i}].files[{j}]: {pattern!r} matches no file "
                         f"(relative to {base.resolve()})"
                     )
-            for path in _expand_files(block.files, base):
+            for path in expand_files(block.files, base):
                 try:
                     load_instance(path)
                 except InstanceError as err:
                     raise ConfigError(f"instances[{i}].files: {err}") from None
-
-
-def _expand_files(patterns: list[str], base: Path) -> list[Path]:
-    out: list[Path] = []
-    for pattern in patterns:
-        full = pattern if Path(pattern).is_absolute() else str(base / pattern)
-        out.extend(Path(p) for p in sorted(glob.glob(full, recursive=True)) if Path(p).is_file())
-    return out
-
-
-def _generated_id(spec: dict[str, Any]) -> str:
-    ident = f"n{spec['n_objects']}-d{spec['density']:g}-s{spec['seed']}"
-    if spec["width"] != 1000.0 or spec["height"] != 1000.0:
-        ident += f"-w{spec['width']:g}x{spec['height']:g}"
-    if spec["buffers"]:
-        ident += f"-b{spec['buffers']}"
-    return ident
-
-
-def _file_id(path: Path, base: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(base.resolve()))
-    except ValueError:
-        return str(path)
 
 
 def _fmt(v: Any) -> str:

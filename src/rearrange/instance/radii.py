@@ -20,8 +20,21 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rearrange.instance.values import (
+    MIN_RADIUS,
+    RELATIVE_TOLERANCE,
+    ULP_TOLERANCE,
+    InstanceError,
+    _positive_number,
+    distinct_digits,
+)
+
 if TYPE_CHECKING:
-    from rearrange.instance import Instance
+    from rearrange.instance.model import Instance
+
+
+class MixedRadiiError(InstanceError):
+    """Discs of different sizes given to code that handles one radius only (one line why)."""
 
 
 def positive_radii(value: Any, where: str = "radii") -> tuple[float, ...]:
@@ -34,13 +47,12 @@ def positive_radii(value: Any, where: str = "radii") -> tuple[float, ...]:
         raise ValueError(f"{where} is empty: give one radius per disc")
     out = []
     for i, v in enumerate(value):
-        if isinstance(v, bool) or not isinstance(v, int | float | np.number):
-            raise ValueError(f"{where}[{i}] must be a number, got {v!r}")
-        if not math.isfinite(v):
-            raise ValueError(f"{where}[{i}] is {v}, which is not a finite number")
-        if v <= 0:
-            raise ValueError(f"{where}[{i}] must be greater than 0, got {v!r}")
-        out.append(float(v))
+        r = _positive_number(v.item() if isinstance(v, np.number) else v, f"{where}[{i}]")
+        if r < MIN_RADIUS:
+            raise ValueError(
+                f"{where}[{i}] is {r:.6g}: radii below {MIN_RADIUS:g} are not supported"
+            )
+        out.append(r)
     return tuple(out)
 
 
@@ -89,12 +101,13 @@ def resolve(
 def tolerance_for(instance: Instance, radius: float | np.ndarray) -> np.ndarray:
     """The geometric tolerance for a disc of ``radius`` (an array: one per radius).
 
-    Every disc (and every pair, at its smaller radius) is measured with the tolerance of its
-    own size; a uniform instance gets exactly ``instance.tolerance``.  The tolerance is still
-    relative to the workspace size, so today it is the same for every radius: this function
-    is the one place that changes when it becomes relative to the radius.
+    ``RELATIVE_TOLERANCE`` times the radius, but at least ``ULP_TOLERANCE`` units in the last
+    place of the workspace's largest coordinate (as :attr:`Instance.tolerance`).  Every disc
+    (and every pair, at its smaller radius) is measured with the tolerance of its own size; a
+    uniform instance gets exactly ``instance.tolerance``.
     """
-    return np.full(np.shape(radius), instance.tolerance)
+    floor = ULP_TOLERANCE * math.ulp(instance.magnitude)
+    return np.maximum(RELATIVE_TOLERANCE * np.asarray(radius, dtype=float), floor)
 
 
 def pair_tolerances(instance: Instance, r_i: float, r_j: np.ndarray) -> np.ndarray:
@@ -113,10 +126,10 @@ class Overlap:
 
     def message(self, name: str) -> str:
         """One line naming both discs of ``name`` (``starts``, ``goals``) and the distances."""
+        found, needed = distinct_digits(self.distance, self.needed)
         return (
-            f"{name}[{self.i}] and {name}[{self.j}] overlap: their centres are "
-            f"{self.distance:.6g} apart, at least {self.needed:g} "
-            f"(radii[{self.i}] + radii[{self.j}]) is needed"
+            f"{name}[{self.i}] and {name}[{self.j}] overlap: their centres are {found} apart, "
+            f"at least {needed} (radii[{self.i}] + radii[{self.j}]) is needed"
         )
 
 
