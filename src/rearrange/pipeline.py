@@ -35,7 +35,7 @@ from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
 from rearrange.planners import get_planner
-from rearrange.planners.base import PlannerResult, Status
+from rearrange.planners.base import PlannerResult, Status, require_supported
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 from rearrange.search.buffers import default_buffer_count
@@ -108,10 +108,13 @@ def solve_outcome(
         Unknown planner name (the message lists the known ones).
     rearrange.planners.base.PlannerOptionError
         A parameter the planner does not have, or of the wrong type.
+    rearrange.planners.base.MixedRadiiError
+        Discs of different sizes for a planner that handles one radius only.
     """
     t_start = time.perf_counter()
     deadline = Deadline.after(time_limit)
     cls = get_planner(planner)
+    require_supported(instance, cls.capabilities, planner)
     params = dict(params or {})
     algo = cls(**params)
     rng = np.random.default_rng(seed)

@@ -21,7 +21,7 @@ from rearrange.cli.app import app, emit, fail
 @app.command()
 def render(
     file: Annotated[
-        Path, typer.Argument(help="A rearrangement-instance/1 or rearrangement-plan/1 file.")
+        Path, typer.Argument(help="A rearrangement-instance/1 or /2 or rearrangement-plan/1 file.")
     ],
     output: Annotated[
         Path,
@@ -32,6 +32,14 @@ def render(
     regions: Annotated[
         bool, typer.Option("--regions", help="Draw the region graph underneath.")
     ] = False,
+    regions_for: Annotated[
+        int | None,
+        typer.Option(
+            "--regions-for",
+            metavar="OBJ",
+            help="With --regions: the graph disc OBJ moves in (default 0; implies --regions).",
+        ),
+    ] = None,
     fps: Annotated[int, typer.Option(help="Animation frames per second.")] = 20,
     duration: Annotated[
         float | None,
@@ -60,7 +68,13 @@ def render(
     try:
         with terminate_as_interrupt():  # SIGTERM runs the clean-up of temporary files too
             render_to_file(
-                source, output, regions=regions, fps=fps, duration=duration, width_px=width
+                source,
+                output,
+                regions=regions or regions_for is not None,
+                fps=fps,
+                duration=duration,
+                width_px=width,
+                regions_for=regions_for or 0,
             )
     except RenderError as err:
         fail(str(err))

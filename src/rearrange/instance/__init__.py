@@ -21,7 +21,13 @@ from rearrange.instance.files import (
     write_text_atomic,
 )
 from rearrange.instance.loading import format_validation_error, load_instance, parse_instance
-from rearrange.instance.model import INSTANCE_FORMAT, Instance
+from rearrange.instance.model import (
+    INSTANCE_FORMAT,
+    INSTANCE_FORMAT_RADII,
+    INSTANCE_FORMATS,
+    Instance,
+)
+from rearrange.instance.radii import MixedRadiiError
 from rearrange.instance.values import (
     MAX_INTEGER_DIGITS,
     MAX_JSON_DEPTH,
@@ -39,6 +45,8 @@ from rearrange.instance.workspace import PolygonWorkspace, RectangleWorkspace
 
 __all__ = [
     "INSTANCE_FORMAT",
+    "INSTANCE_FORMATS",
+    "INSTANCE_FORMAT_RADII",
     "MAX_INTEGER_DIGITS",
     "MAX_JSON_DEPTH",
     "MAX_MAGNITUDE",
@@ -48,6 +56,7 @@ __all__ = [
     "ULP_TOLERANCE",
     "Instance",
     "InstanceError",
+    "MixedRadiiError",
     "OutputError",
     "Point",
     "PolygonWorkspace",

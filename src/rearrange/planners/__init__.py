@@ -7,15 +7,18 @@ imports the other plugins.
 
 from rearrange.planners.base import (
     Capabilities,
+    MixedRadiiError,
     Move,
     Planner,
     PlannerResult,
     Status,
     register,
+    require_supported,
 )
 
 __all__ = [
     "Capabilities",
+    "MixedRadiiError",
     "Move",
     "Planner",
     "PlannerResult",
@@ -23,6 +26,7 @@ __all__ = [
     "get_planner",
     "planner_names",
     "register",
+    "require_supported",
 ]
 
 # Planner modules register themselves on import; add new ones here.

@@ -7,6 +7,7 @@ from typing import Any, Protocol
 
 from rearrange.instance import (
     INSTANCE_FORMAT,
+    INSTANCE_FORMATS,
     Instance,
     InstanceError,
     decode_json,
@@ -37,7 +38,7 @@ def parse_source(data: Any) -> Instance | PlanLike:
     if not isinstance(data, dict):
         raise InstanceError("expected a JSON object with a 'format' field")
     fmt = data.get("format")
-    if fmt == INSTANCE_FORMAT:
+    if fmt in INSTANCE_FORMATS:
         return parse_instance(data)
     if fmt == PLAN_FORMAT:
         return parse_plan(data)
