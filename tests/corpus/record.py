@@ -115,10 +115,8 @@ def graph_digest(instance_json: dict) -> dict:
 
 
 def _solve_outcome():
-    try:
-        from rearrange.pipeline import solve_outcome
-    except ImportError:  # the layout before rearrange.pipeline (what the corpus was recorded on)
-        from rearrange.planners.run import solve as solve_outcome
+    from rearrange.pipeline import solve_outcome
+
     return solve_outcome
 
 
