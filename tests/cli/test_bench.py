@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from bench_fixtures import forget_test_doubles
 from cli_helpers import one_line_error, run
 
 EXE = str(Path(sys.executable).parent / "rearrange")
@@ -210,3 +211,6 @@ def test_corrupt_store_is_one_line_for_report_and_resume(
     one_line_error(err, *parts)
     after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     assert after == before  # nothing rewritten, truncated or exported
+
+
+__all__ = ["forget_test_doubles"]

@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from bench_fixtures import forget_test_doubles
 from cli_helpers import run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -281,4 +282,4 @@ def test_the_guard_catches_a_hang():
         time.sleep(5)
 
 
-__all__ = ["Path"]
+__all__ = ["Path", "forget_test_doubles"]
