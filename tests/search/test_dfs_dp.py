@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rearrange.deadline import Deadline
-from rearrange.search.dfs_dp import MonotoneSearch, _SuffixLayers
+from rearrange.search.dfs_dp import MonotoneSearch
 
 
 @dataclass
@@ -362,9 +362,9 @@ def test_suffix_layers_only_prune_dead_states(backward: bool) -> None:
             starts, goals = goals, starts
         search = MonotoneSearch(graph, goals)
         search.max_layer = int(rng.integers(1, 60))  # stop deepening at various depths
-        layers = _SuffixLayers(search, starts, goals, Deadline.never(), (1 << n) - 1)
+        layers = search.layers(starts, goals, Deadline.never(), (1 << n) - 1)
         decided = None
-        while layers._gen is not None and decided is None:
+        while layers.running and decided is None:
             decided = layers.step()
         truth = oracle(graph, starts, {}, goals)
         if decided is not None:  # the bounded search was the whole search the other way
