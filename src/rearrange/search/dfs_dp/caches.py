@@ -23,6 +23,7 @@ Complete Monotone Primitives to Efficient Non-Monotone Informed Search", ICRA 20
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 from rearrange.search.dfs_dp.events import PoseGraph
 
@@ -30,9 +31,12 @@ __all__ = ["MAX_CACHED", "PathCache", "Walk"]
 
 MAX_CACHED = 4  # walks / blocking sets kept per (src, dst), by default
 
-#: a walk found for a disc: ``(touched, walk)``, the mask of poses it passes and its faces
-#: (``None`` when the graph gives no walk); a plain tuple, read by position in the hot loops
-Walk = tuple[int, tuple[int, ...] | None]
+
+class Walk(NamedTuple):
+    """A walk found for a disc (a tuple: callers may still read ``hit[0]``, ``hit[1]``)."""
+
+    touched: int  #: mask of the poses whose discs the walk passes
+    walk: tuple[int, ...] | None  #: the walk as the graph gives it (``None``: none given)
 
 
 class PathCache:
@@ -76,7 +80,7 @@ class PathCache:
         oks = self.walks.get(key)
         if oks is not None:
             for hit in oks:
-                if not hit[0] & occupied:
+                if not hit.touched & occupied:
                     self.path_hits += 1
                     return hit
         if use_blockers:
@@ -91,7 +95,7 @@ class PathCache:
         self.query_seconds += time.perf_counter() - t0
         self.queries += 1
         if ok:
-            hit = (touched, None if walk is None else tuple(walk))
+            hit = Walk(touched, None if walk is None else tuple(walk))
             if not remember:
                 return hit
             if oks is None:
@@ -113,7 +117,7 @@ class PathCache:
         hits = self.pair_walks.get(key)
         if hits is not None:
             for hit in hits:
-                if not hit[0] & occupied:
+                if not hit.touched & occupied:
                     self.path_hits += 1
                     return hit
         hit = self.clear(a, b, occupied, remember=False)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from dataclasses import dataclass
 
 from rearrange.deadline import Deadline
 from rearrange.problem import Move
@@ -47,8 +47,16 @@ __all__ = ["MAX_ROOTS", "DirectedSearch"]
 
 MAX_ROOTS = 8  # root analyses kept per MonotoneSearch
 
-# A stack frame is a list [state, occupied, node data (pruning) or None, candidates, index of
-# the next candidate]: a plain list, read and written by position in the DFS loop.
+
+@dataclass(slots=True)
+class Frame:
+    """A state on the DFS stack."""
+
+    state: int
+    occupied: int  #: mask of the poses held in ``state``
+    data: NodeData | None  #: the propagator's knowledge (pruning only)
+    cands: list[int]  #: the possible events, in rule 4's order
+    next: int = 0  #: index in ``cands`` of the next event to try
 
 
 class DirectedSearch:
@@ -113,7 +121,7 @@ class DirectedSearch:
         self.order: list[int] = []
         self.rank: dict[int, int] = {}
         self.own: list[int] = []
-        self.stack: list[list[Any]] = []
+        self.stack: list[Frame] = []
         self.cut = False  # a state was left unexpanded at max_depth
         # the state the last step returned, expanded at the next: (child, event, parent data,
         # occupied in child)
@@ -205,7 +213,7 @@ class DirectedSearch:
         for p in self.result.current:
             occ0 |= 1 << p
         root_pred = node_data.pred if node_data is not None else ev.pred
-        self.stack = [[root, occ0, node_data, self._candidates(root, root_pred, node_data), 0]]
+        self.stack = [Frame(root, occ0, node_data, self._candidates(root, root_pred, node_data))]
         self.result.nodes = 1
         if self.alive is not None:
             self.alive[0] = 0
@@ -246,7 +254,7 @@ class DirectedSearch:
         self.result.nodes += 1
         child_pred = child_data.pred if child_data is not None else self.events.pred
         cands = self._candidates(child, child_pred, child_data)
-        self.stack.append([child, occ, child_data, cands, 0])
+        self.stack.append(Frame(child, occ, child_data, cands))
         return True
 
     def _run(self) -> int | None:
@@ -264,26 +272,27 @@ class DirectedSearch:
                 self._end("timeout")
                 return None
             frame = stack[-1]
-            state, occ, data, cands, i = frame
+            cands, i = frame.cands, frame.next
             if i >= len(cands):
                 stack.pop()
                 continue
-            frame[4] = i + 1  # the next candidate
+            frame.next = i + 1
             e = cands[i]
+            state = frame.state
             child = state | (1 << e)
             if child in parents:
                 continue
             a, b = src[e], dst[e]
-            occ_wo = occ & ~(1 << a)
+            occ_wo = frame.occupied & ~(1 << a)
             hit = clear(a, b, occ_wo, use_blockers)
             if hit is None:
                 continue
-            parents[child] = (state, Move(ev_obj[e], a, b, hit[1]))
+            parents[child] = (state, Move(ev_obj[e], a, b, hit.walk))
             if child == full:
                 self.result.moves = self.result.moves_to(full)
                 self._end("solved")
                 return None
-            self.pending = (child, e, data, occ_wo | (1 << b))
+            self.pending = (child, e, frame.data, occ_wo | (1 << b))
             return child
         if self.cut:
             self._end("depth", f"every state with {self.max_depth} moves done reached")

@@ -255,7 +255,7 @@ class Propagator:
                 f"object {o} cannot move from pose {a} to pose {b} even with only the discs "
                 "certain at that time in place"
             )
-        touched = hit[0]
+        touched = hit.touched
         tmask = touched
         holders, obj_mask, n_ev = self.holders, self.obj_mask, self.n_ev
         state = self.state
@@ -280,9 +280,11 @@ class Propagator:
                     failed = True
                 else:
                     test = paths.clear_pair(a, b, base | (1 << p), p)
-                    failed = test is None
-                    if not failed:
-                        tmask |= test[0]  # type: ignore[index]
+                    if test is None:
+                        failed = True
+                    else:
+                        failed = False
+                        tmask |= test.touched
                 if not failed:
                     continue
                 if m == lo:
