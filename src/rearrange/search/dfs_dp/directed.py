@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from typing import Any
 
 from rearrange.deadline import Deadline
 from rearrange.problem import Move
@@ -48,15 +48,9 @@ __all__ = ["MAX_ROOTS", "DirectedSearch"]
 MAX_ROOTS = 8  # root analyses kept per MonotoneSearch
 
 
-@dataclass(slots=True)
-class Frame:
-    """A state on the DFS stack."""
-
-    state: int
-    occupied: int  #: mask of the poses held in ``state``
-    data: NodeData | None  #: the propagator's knowledge (pruning only)
-    cands: list[int]  #: the possible events, in rule 4's order
-    next: int = 0  #: index in ``cands`` of the next event to try
+# A stack frame is a list [state, occupied mask, node data (pruning) or None, candidate events
+# in rule 4's order, index of the next candidate to try]: a plain list, read and written by
+# position in the DFS loop (a slots dataclass costs a few per cent on small searches).
 
 
 class DirectedSearch:
@@ -121,7 +115,7 @@ class DirectedSearch:
         self.order: list[int] = []
         self.rank: dict[int, int] = {}
         self.own: list[int] = []
-        self.stack: list[Frame] = []
+        self.stack: list[list[Any]] = []
         self.cut = False  # a state was left unexpanded at max_depth
         # the state the last step returned, expanded at the next: (child, event, parent data,
         # occupied in child)
@@ -150,16 +144,6 @@ class DirectedSearch:
             "direction": direction,
         }
         return result
-
-    def step(self) -> int | None:
-        """Run to the next newly reached state and return it; ``None`` once ended."""
-        if self.outcome is not None:
-            return None
-        if not self.started:
-            self.started = True
-            if not self._start():
-                return None
-        return self._run()
 
     def _end(self, status: str, reason: str = "") -> None:
         self.outcome = self.finish(status, reason)
@@ -213,7 +197,7 @@ class DirectedSearch:
         for p in self.result.current:
             occ0 |= 1 << p
         root_pred = node_data.pred if node_data is not None else ev.pred
-        self.stack = [Frame(root, occ0, node_data, self._candidates(root, root_pred, node_data))]
+        self.stack = [[root, occ0, node_data, self._candidates(root, root_pred, node_data), 0]]
         self.result.nodes = 1
         if self.alive is not None:
             self.alive[0] = 0
@@ -254,10 +238,17 @@ class DirectedSearch:
         self.result.nodes += 1
         child_pred = child_data.pred if child_data is not None else self.events.pred
         cands = self._candidates(child, child_pred, child_data)
-        self.stack.append(Frame(child, occ, child_data, cands))
+        self.stack.append([child, occ, child_data, cands, 0])
         return True
 
-    def _run(self) -> int | None:
+    def step(self) -> int | None:
+        """Run to the next newly reached state and return it; ``None`` once ended."""
+        if self.outcome is not None:
+            return None
+        if not self.started:
+            self.started = True
+            if not self._start():
+                return None
         if self.pending is not None:
             pending, self.pending = self.pending, None
             if not self._expand(*pending):
@@ -272,18 +263,17 @@ class DirectedSearch:
                 self._end("timeout")
                 return None
             frame = stack[-1]
-            cands, i = frame.cands, frame.next
+            state, occ, data, cands, i = frame
             if i >= len(cands):
                 stack.pop()
                 continue
-            frame.next = i + 1
+            frame[4] = i + 1
             e = cands[i]
-            state = frame.state
             child = state | (1 << e)
             if child in parents:
                 continue
             a, b = src[e], dst[e]
-            occ_wo = frame.occupied & ~(1 << a)
+            occ_wo = occ & ~(1 << a)
             hit = clear(a, b, occ_wo, use_blockers)
             if hit is None:
                 continue
@@ -292,7 +282,7 @@ class DirectedSearch:
                 self.result.moves = self.result.moves_to(full)
                 self._end("solved")
                 return None
-            self.pending = (child, e, frame.data, occ_wo | (1 << b))
+            self.pending = (child, e, data, occ_wo | (1 << b))
             return child
         if self.cut:
             self._end("depth", f"every state with {self.max_depth} moves done reached")

@@ -37,12 +37,13 @@ class PoseGraph(Protocol):
     def query(self, src_pose: int, dst_pose: int, occupied: int) -> Any: ...
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Events:
     """The events of a search from an arrangement along routes to its targets.
 
     Lists are indexed by event id (``obj``, ``rank``, ``src``, ``dst``, ``pred``) or by object
-    (``routes``, ``ids``); none of them is changed after :func:`build_events`.
+    (``routes``, ``ids``); none of them is changed after :func:`build_events` (not frozen only
+    because a frozen dataclass is slower to build, once per search).
     """
 
     routes: tuple[tuple[int, ...], ...]  #: ``routes[o]``: the poses ``o`` visits, in order
