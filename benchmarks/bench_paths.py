@@ -28,8 +28,8 @@ import time
 import numpy as np
 
 from rearrange.generation import generate_instance
-from rearrange.geometry.arrangement import RegionGraph
 from rearrange.geometry.paths import find_path
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.realize import walk_guide
 
 

@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from rearrange.generation import generate_instance
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 
 
 def build_times(inst, repeats: int) -> tuple[float, RegionGraph]:

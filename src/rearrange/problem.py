@@ -15,7 +15,7 @@ from rearrange.deadline import Deadline
 from rearrange.instance import Instance
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 
 class Problem:
@@ -62,7 +62,7 @@ class Problem:
     def graph(self, deadline: Deadline | None = None) -> RegionGraph:
         """The region graph over every pose, built once (polling ``deadline`` while building)."""
         if self._graph is None:
-            from rearrange.geometry.arrangement import RegionGraph
+            from rearrange.geometry.region_graph import RegionGraph
 
             self._graph = RegionGraph.build(
                 self.instance.free_space, self.poses, self.instance.radius, deadline=deadline

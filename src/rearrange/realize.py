@@ -19,7 +19,7 @@ from rearrange.geometry.paths import find_path
 from rearrange.plan import PlanMove
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
     from rearrange.planners.base import Move
     from rearrange.problem import Problem
 

@@ -15,9 +15,9 @@ from hypothesis import strategies as st
 from rearrange.check import check_moves
 from rearrange.examples import load as load_example
 from rearrange.generation import generate_instance
-from rearrange.geometry import paths
-from rearrange.geometry.arrangement import RegionGraph
-from rearrange.geometry.paths import find_path
+from rearrange.geometry.paths import find_path, finder
+from rearrange.geometry.paths.mesh import funnel
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.instance import Instance
 from rearrange.plan import PlanMove
 from rearrange.realize import walk_guide
@@ -298,10 +298,10 @@ def test_bad_arguments_raise():
 def test_funnel_pulls_the_string_tight():
     # a channel of two triangles sharing the edge (1, -1)-(1, 1): the straight line wins
     portals = [((0.0, 0.0), (0.0, 0.0)), ((1.0, 1.0), (1.0, -1.0)), ((2.0, 0.0), (2.0, 0.0))]
-    assert paths._funnel(portals) == [(0.0, 0.0), (2.0, 0.0)]
+    assert funnel(portals) == [(0.0, 0.0), (2.0, 0.0)]
     # a portal forcing a bend at its left end (1, -0.5)
     portals = [((0.0, 0.0), (0.0, 0.0)), ((1.0, -0.5), (1.0, -2.0)), ((2.0, 0.0), (2.0, 0.0))]
-    assert paths._funnel(portals) == [(0.0, 0.0), (1.0, -0.5), (2.0, 0.0)]
+    assert funnel(portals) == [(0.0, 0.0), (1.0, -0.5), (2.0, 0.0)]
 
 
 # ---------------------------------------------------------------------- random instances
@@ -431,7 +431,7 @@ def test_property_small_rooms(seed, k, touching):
 def test_corridor_holds_the_true_buffer(pts):
     line = np.asarray(pts, dtype=float)
     exact = shapely.buffer(shapely.LineString(line), 1.0, quad_segs=256)
-    assert exact.difference(paths._corridor(line, 1.0)).area < 1e-12
+    assert exact.difference(finder._corridor(line, 1.0)).area < 1e-12
 
 
 def test_guide_is_only_a_hint():
@@ -472,7 +472,7 @@ def test_scale_invariance(scale):
     path = find_path(inst, start, goal, obs)
     assert path is not None
     pts = np.asarray(path)
-    d = paths._point_segment_distances(obs, pts[:-1], pts[1:]).min()
+    d = finder._point_segment_distances(obs, pts[:-1], pts[1:]).min()
     assert d >= 2 * r * (1 - 1e-12)
     blocked = blocked_line(10.0 * scale, 12.0 * scale, r, 6.3 * scale, 4 * r * (1 - 1e-7))
     assert find_path(inst, start, goal, blocked) is None

@@ -18,7 +18,7 @@ _MODULES = (
     "rearrange.generation",
     "rearrange.check",
     "rearrange.plan",
-    "rearrange.geometry.arrangement",
+    "rearrange.geometry.region_graph",
     "rearrange.geometry.paths",
     "rearrange.realize",
 )

@@ -32,7 +32,7 @@ import numpy as np
 from rearrange.bits import bits
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
     from rearrange.problem import Problem
 
 #: Buffers sampled before the search when the caller does not say how many.

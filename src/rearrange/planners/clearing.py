@@ -59,7 +59,7 @@ from shapely.ops import polylabel
 
 from rearrange.bits import bits
 from rearrange.deadline import Deadline
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
 from rearrange.planners.dfs_dp import initial_arrangement
 from rearrange.planners.dp import MonotoneSearch

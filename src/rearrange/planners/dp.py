@@ -8,7 +8,7 @@ and lets some discs follow a *route* (a sequence of poses visited in order, e.g.
 API
 ---
 ``MonotoneSearch(graph, goals, *, pruning=True, bidirectional=None)``
-    ``graph`` is a :class:`~rearrange.geometry.arrangement.RegionGraph` (only ``n_poses``,
+    ``graph`` is a :class:`~rearrange.geometry.region_graph.RegionGraph` (only ``n_poses``,
     ``labels``, ``pose_face`` and ``query`` are used); ``goals[o]`` is object ``o``'s goal pose.
     The object keeps caches keyed by ``(src pose, dst pose)`` that stay valid for every later
     search on the same graph, so create it once and call :meth:`MonotoneSearch.search` many

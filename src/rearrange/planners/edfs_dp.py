@@ -30,7 +30,7 @@ from rearrange.planners.dfs_dp import initial_arrangement
 from rearrange.planners.dp import MonotoneSearch, SearchResult
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
     from rearrange.problem import Problem
 
 Routes = dict[int, tuple[int, ...]]

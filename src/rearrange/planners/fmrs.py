@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     import numpy as np
 
     from rearrange.deadline import Deadline
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
     from rearrange.problem import Problem
 
 

@@ -21,7 +21,7 @@ from rearrange.bits import bits
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 __all__ = ["candidate_walks", "min_constraint_walk"]
 

@@ -22,7 +22,7 @@ from rearrange.planners.base import Move
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 __all__ = ["replay_ok", "shorten_moves"]
 

@@ -23,7 +23,7 @@ from rearrange.viz.shapes import polygon_patch
 
 
 class RegionGraphLike(Protocol):
-    """The part of :class:`rearrange.geometry.arrangement.RegionGraph` a picture needs."""
+    """The part of :class:`rearrange.geometry.region_graph.RegionGraph` a picture needs."""
 
     n_faces: int
     neighbors: Any

@@ -15,7 +15,7 @@ from shapely.geometry import Polygon, box
 from rearrange import examples
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import generate_instance
-from rearrange.geometry.arrangement import INFLATION, RegionGraph
+from rearrange.geometry.region_graph import INFLATION, RegionGraph
 
 
 def random_poses(rng: np.random.Generator, n: int, density: float, width: float = 1000.0):

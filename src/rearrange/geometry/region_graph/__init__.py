@@ -1,0 +1,51 @@
+"""The region graph: faces of the free space cut by the 2r-circles around every pose.
+
+Every pose ``p`` (start, goal, buffer) owns the disc ``D(p)`` of radius ``2r``: a disc centre
+inside it collides with a disc standing at ``p``.  The circles bounding these discs cut the
+free space ``C`` (the workspace eroded by ``r``) into faces; each face has a *label*, the set
+of poses whose disc covers it, and two faces are adjacent when they share a boundary arc of
+positive length (then their labels differ by exactly one circle).  A disc can slide from
+pose ``a`` to pose ``b`` while the poses in ``S`` are occupied iff a walk joins the faces of
+``a`` and ``b`` through faces whose labels avoid ``S``.
+
+The subdivision of the free space is computed exactly with circular arcs (no polygonal
+approximation of the circles), in floating point with explicit handling of the degenerate cases:
+
+* circles are inflated by the factor ``1 + INFLATION``: every walk the graph allows keeps a
+  margin of ``2r * INFLATION`` from every disc (sound), and a gap is closed only if it is
+  narrower than ``4r * INFLATION`` (= 6e-4 r, tight);
+* near-tangent circle/circle and circle/wall pairs are resolved towards *overlap* (a forced
+  tiny lens), which can only close passages, never open one;
+* poses closer than ``MERGE * R`` share one circle (the first one's): the shared circle,
+  inflated, still contains every merged pose's true 2r-disc, so this stays sound, and it
+  avoids near-coincident circles, whose hair-thin crescents broke the labels between about
+  ``1e-8 R`` and ``1e-6 R``; vertices closer than ``1e-9 R`` are merged.
+
+The construction is vectorised with numpy: intersections, arcs, the angular order of the
+half-edges at every vertex and the face cycles (orbits of the ``next`` permutation).  Faces
+of different connected components of the subdivision are nested by ray shooting, and labels
+are propagated across arcs from exactly computed seeds.
+
+The build runs in stages, each a function from typed records (:mod:`.records`) to a new
+one: circles and walls (:mod:`.circles`) -> vertices and edges (:mod:`.vertices`) ->
+half-edges and faces (:mod:`.faces`, components nested by :mod:`.nesting`) -> pose faces
+(:mod:`.location`) -> labels and adjacency (:mod:`.labels`); :mod:`.build` runs them and
+:mod:`.graph` holds the graph and its queries.
+
+Public API
+----------
+``RegionGraph.build(free_space, poses, radius, deadline=None) -> RegionGraph``
+``g.n_poses, g.n_faces, g.n_adjacencies, g.build_seconds``
+``g.labels[f]``      int bit mask of the poses whose 2r-disc covers face ``f``
+``g.neighbors[f]``   tuple of faces sharing a boundary arc of positive length with ``f``
+``g.pose_face[p]``   the face holding pose ``p``'s centre (-1 if the centre is on no face)
+``g.query(src_pose, dst_pose, occupied) -> Query``
+``g.find_walk(src_pose, dst_pose, occupied) -> tuple[int, ...] | None``
+``g.reachable_poses(src_pose, occupied) -> int``  (mask of poses whose centre face is reachable)
+``g.face_point(f) -> (x, y)`` and ``g.face_polygon(f) -> shapely Polygon`` (for drawing/tests)
+"""
+
+from rearrange.geometry.region_graph.constants import INFLATION, MERGE
+from rearrange.geometry.region_graph.graph import Query, RegionGraph
+
+__all__ = ["INFLATION", "MERGE", "Query", "RegionGraph"]

@@ -1,0 +1,96 @@
+"""First stage: the input in the construction frame, the circles and the walls."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+import shapely.affinity
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+from shapely.geometry import Polygon
+
+from rearrange.deadline import Deadline
+from rearrange.geometry.region_graph.constants import INFLATION, MERGE, ROTATION
+from rearrange.geometry.region_graph.records import Circles, Frame, Walls
+
+
+def make_frame(free: Polygon, poses: np.ndarray, r: float, deadline: Deadline) -> Frame:
+    """Rotate free space and poses by ``ROTATION`` (generic rays, see ``constants``)."""
+    ca, sa = math.cos(ROTATION), math.sin(ROTATION)
+    return Frame(
+        free=shapely.affinity.rotate(free, ROTATION, origin=(0, 0), use_radians=True),
+        poses=poses @ np.array([[ca, sa], [-sa, ca]]),
+        r=r,
+        R=2.0 * r * (1.0 + INFLATION),
+        deadline=deadline,
+    )
+
+
+def merge_circles(frame: Frame) -> Circles:
+    """Group poses closer than ``MERGE * R`` into one circle (see the package docstring)."""
+    tol = MERGE * frame.R
+    tree = cKDTree(frame.poses)
+    pairs = tree.query_pairs(tol, output_type="ndarray")
+    n = len(frame.poses)
+    if len(pairs):
+        g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        _, group = connected_components(g, directed=False)
+    else:
+        group = np.arange(n)
+    uniq, first, inverse = np.unique(group, return_index=True, return_inverse=True)
+    masks = [0] * len(uniq)
+    for p, c in enumerate(inverse.tolist()):
+        masks[c] |= 1 << p
+    return Circles(centers=frame.poses[first], circle_of_pose=inverse, circle_mask=masks)
+
+
+def wall_segments(frame: Frame) -> Walls:
+    """The boundary segments of the free space, oriented with the free space on the left."""
+    geom = shapely.orient_polygons(frame.free)
+    polys = list(geom.geoms) if hasattr(geom, "geoms") else [geom]
+    a_list, b_list = [], []
+    for poly in polys:
+        if poly.is_empty:
+            continue
+        for ring in [poly.exterior, *poly.interiors]:
+            xy = np.asarray(ring.coords, dtype=float)[:-1]
+            keep = np.ones(len(xy), bool)
+            keep[1:] = np.any(np.abs(np.diff(xy, axis=0)) > 0, axis=1)
+            xy = xy[keep]
+            if len(xy) < 3:
+                continue
+            a_list.append(xy)
+            b_list.append(np.roll(xy, -1, axis=0))
+    # ring vertex ids: segment s starts at ring vertex s and ends at ring vertex next(s)
+    ends = []
+    start = 0
+    for xy in a_list:
+        k = len(xy)
+        ends.append((np.arange(k) + 1) % k + start)
+        start += k
+    return Walls(
+        seg_a=np.vstack(a_list) if a_list else np.empty((0, 2)),
+        seg_b=np.vstack(b_list) if b_list else np.empty((0, 2)),
+        seg_next_vertex=np.concatenate(ends) if ends else np.empty(0, int),
+    )
+
+
+def touching_poses(frame: Frame) -> list[int]:
+    """Per pose, the poses whose centre lies 2r to 2r(1+eps) away (discs that touch)."""
+    poses = frame.poses
+    n = len(poses)
+    out = [0] * n
+    if n < 2:
+        return out
+    pairs = cKDTree(poses).query_pairs(frame.R * (1 + 1e-9), output_type="ndarray")
+    if len(pairs) == 0:
+        return out
+    d = np.hypot(*(poses[pairs[:, 0]] - poses[pairs[:, 1]]).T)
+    band = d >= 2 * frame.r * (1 - 1e-7)
+    for i, j in pairs[band].tolist():
+        out[i] |= 1 << j
+        out[j] |= 1 << i
+    return out

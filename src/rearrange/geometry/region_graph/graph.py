@@ -1,0 +1,281 @@
+"""The region graph itself: faces, labels, adjacency, and the reachability queries on them.
+
+See :mod:`rearrange.geometry.region_graph` for what the graph means and how it is built.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from rearrange.deadline import Deadline
+from rearrange.geometry.region_graph.build import build_subdivision
+from rearrange.geometry.region_graph.location import FaceLocator
+from rearrange.geometry.region_graph.records import Subdivision
+from rearrange.geometry.region_graph.shapes import face_polygon
+
+
+@dataclass(frozen=True)
+class Query:
+    """The answer to "can a disc at ``src`` reach ``dst`` with ``occupied`` taken?".
+
+    ``walk`` lists faces from ``src``'s face to ``dst``'s; ``touched`` is the union of their
+    labels (the walk's interference set).  On failure ``blockers`` is a subset of ``occupied``
+    that alone makes the query fail: it fails for every ``occupied' >= blockers``.
+    """
+
+    ok: bool
+    walk: tuple[int, ...] | None = None
+    touched: int = 0
+    blockers: int = 0
+
+
+class RegionGraph:
+    """Faces, labels and adjacency of the free space cut by the (inflated) 2r-circles."""
+
+    def __init__(
+        self,
+        poses: np.ndarray,
+        radius: float,
+        labels: list[int],
+        neighbors: list[tuple[int, ...]],
+        pose_face: list[int],
+        subdivision: Subdivision | None,
+        build_seconds: float,
+        touch: list[int] | None = None,
+        locator: FaceLocator | None = None,
+    ) -> None:
+        self.poses = np.asarray(poses, dtype=float)
+        self.radius = float(radius)
+        self.labels = labels
+        self.neighbors = neighbors
+        self.pose_face = pose_face
+        self._sub = subdivision
+        self.build_seconds = build_seconds
+        self.n_poses = len(self.poses)
+        self.n_faces = len(labels)
+        self.n_adjacencies = sum(len(nb) for nb in neighbors) // 2
+        face_poses = [0] * self.n_faces
+        for p, f in enumerate(pose_face):
+            if f >= 0:
+                face_poses[f] |= 1 << p
+        self._face_poses = face_poses
+        self._polygons: dict[int, Polygon] = {}
+        #: touch[p]: poses whose disc merely touches pose p's disc (centres 2r to 2r(1+eps)
+        #: apart): their inflated circles cover p, yet both discs may stand there at once
+        self.touch = touch if touch is not None else [0] * self.n_poses
+        self._locator = locator
+        self._escapes: dict[tuple[int, int], list[int]] = {}
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def build(
+        cls,
+        free_space: Polygon,
+        poses: np.ndarray,
+        radius: float,
+        deadline: Deadline | None = None,
+    ) -> RegionGraph:
+        """Build the region graph of ``poses`` (``(P, 2)``) in ``free_space``.
+
+        ``free_space`` is where disc centres may be (``Instance.free_space``); ``radius`` is
+        the disc radius ``r`` (the circles have radius ``2r``).  Polls ``deadline``.
+        """
+        t0 = time.perf_counter()
+        deadline = deadline or Deadline.never()
+        poses = np.asarray(poses, dtype=float).reshape(-1, 2)
+        built = build_subdivision(free_space, poses, float(radius), deadline)
+        return cls(
+            poses,
+            radius,
+            built.labels,
+            built.neighbors,
+            built.pose_face,
+            built.subdivision,
+            time.perf_counter() - t0,
+            touch=built.touch,
+            locator=built.locator,
+        )
+
+    # ------------------------------------------------------------------ queries
+    def query(self, src: int, dst: int, occupied: int) -> Query:
+        """Can a disc at pose ``src`` reach pose ``dst`` while ``occupied`` holds discs?
+
+        ``occupied`` is a pose bit mask that must not contain ``src``.  Breadth-first search
+        over faces whose label avoids ``occupied``.
+        """
+        pose_face = self.pose_face
+        fs = pose_face[src]
+        fd = pose_face[dst]
+        if fs < 0 or fd < 0:
+            return Query(False)
+        labels = self.labels
+        starts = ends = None
+        block_s = block_d = 0
+        hit = labels[fs] & occupied
+        if hit:  # only discs touching src may be tolerated: leave them first
+            starts, block_s = self._escape_faces(src, hit, occupied)
+            if not starts:
+                return Query(False, blockers=block_s)
+        hit = labels[fd] & occupied
+        if hit:
+            ends, block_d = self._escape_faces(dst, hit, occupied)
+            if not ends:
+                return Query(False, blockers=block_d)
+        if starts is None and ends is None and fs == fd:
+            return Query(True, (fs,), labels[fs])
+        if starts is None:
+            starts = [fs]
+        if ends is None:
+            ends = [fd]
+        # bidirectional breadth-first search, always growing the smaller frontier: a pocket
+        # around either end is exhausted quickly, and successes meet half way
+        neighbors = self.neighbors
+        par_s = dict.fromkeys(starts, -1)
+        par_d = dict.fromkeys(ends, -1)
+        for f in starts:
+            if f in par_d:
+                return self._joined(f, par_s, par_d)
+        front_s = list(starts)
+        front_d = list(ends)
+        while front_s and front_d:
+            grow_s = len(front_s) <= len(front_d)
+            front, par, other = (front_s, par_s, par_d) if grow_s else (front_d, par_d, par_s)
+            new = []
+            blocked = 0
+            for f in front:
+                for g in neighbors[f]:
+                    if g in par:
+                        continue
+                    hit = labels[g] & occupied
+                    if hit:
+                        blocked |= hit
+                        par[g] = -2
+                        continue
+                    par[g] = f
+                    if g in other:
+                        return self._joined(g, par_s, par_d)
+                    new.append(g)
+            if grow_s:
+                front_s = new
+                block_s |= blocked
+            else:
+                front_d = new
+                block_d |= blocked
+        return Query(False, blockers=block_s if not front_s else block_d)
+
+    def _joined(self, meet: int, par_s: dict[int, int], par_d: dict[int, int]) -> Query:
+        """The walk through ``meet`` of a bidirectional search, and its interference set."""
+        labels = self.labels
+        walk = []
+        f = meet
+        while f >= 0:
+            walk.append(f)
+            f = par_s[f]
+        walk.reverse()
+        f = par_d[meet]
+        while f >= 0:
+            walk.append(f)
+            f = par_d[f]
+        touched = 0
+        for f in walk:
+            touched |= labels[f]
+        return Query(True, tuple(walk), touched)
+
+    def find_walk(self, src: int, dst: int, occupied: int) -> tuple[int, ...] | None:
+        """The faces of a walk from ``src`` to ``dst`` avoiding ``occupied``, or ``None``."""
+        return self.query(src, dst, occupied).walk
+
+    def reachable_poses(self, src: int, occupied: int) -> int:
+        """Bit mask of the poses whose centre lies in a face reachable from pose ``src``."""
+        fs = self.pose_face[src]
+        if fs < 0:
+            return 0
+        hit = self.labels[fs] & occupied
+        starts = self._escape_faces(src, hit, occupied)[0] if hit else [fs]
+        labels, neighbors, face_poses = self.labels, self.neighbors, self._face_poses
+        seen = set(starts)
+        frontier = list(starts)
+        mask = 0
+        for f in starts:
+            mask |= face_poses[f]
+        for f in frontier:
+            for g in neighbors[f]:
+                if g in seen:
+                    continue
+                seen.add(g)
+                if labels[g] & occupied:
+                    continue
+                mask |= face_poses[g]
+                frontier.append(g)
+        return mask
+
+    def escape_faces(self, p: int, touching: int) -> list[int]:
+        """Faces reached from pose ``p`` by a short exact step away from the discs in
+        ``touching`` (a subset of ``self.touch[p]``): where the walk of a disc that starts
+        (or ends) beside touching discs begins (or ends)."""
+        key = (p, touching)
+        cands = self._escapes.get(key)
+        if cands is None:
+            loc = self._locator
+            cands = loc.escape_candidates(p, touching) if loc is not None else []
+            self._escapes[key] = cands
+        return cands
+
+    def _escape_faces(self, p: int, hit: int, occupied: int) -> tuple[list[int], int]:
+        """Faces a disc at pose ``p`` reaches by first leaving the discs it merely touches.
+
+        ``hit`` (the occupied poses covering ``p``'s face) may only hold discs that touch
+        ``p`` (centres between ``2r`` and the inflated ``2r``): touching is allowed, but the
+        inflated circles put ``p`` inside theirs.  A short exact step away from them reaches
+        faces outside their circles; returns the free ones and a blocking set (a subset of
+        ``occupied`` under whose supersets the escape fails too).
+        """
+        if hit & ~self.touch[p]:
+            return [], hit & ~self.touch[p]
+        cands = self.escape_faces(p, hit)
+        free = []
+        blocked = hit
+        labels = self.labels
+        for f in cands:
+            b = labels[f] & occupied
+            if b:
+                blocked |= b
+            else:
+                free.append(f)
+        return free, blocked
+
+    def euler_counts(self) -> tuple[int, int, int, int]:
+        """``(V, E, F, K)`` of the underlying planar subdivision: ``V - E + F == 1 + K``."""
+        return self._sub.euler if self._sub is not None else (0, 0, 1, 0)
+
+    def face_depth(self, f: int) -> int:
+        """How many poses cover face ``f``."""
+        return self.labels[f].bit_count()
+
+    # ------------------------------------------------------------------ geometry of faces
+    def face_polygon(self, f: int) -> Polygon:
+        """The shape of face ``f`` (its arcs sampled finely); for drawing and tests."""
+        poly = self._polygons.get(f)
+        if poly is None:
+            poly = face_polygon(self._sub, f) if self._sub is not None else Polygon()
+            self._polygons[f] = poly
+        return poly
+
+    def face_point(self, f: int) -> tuple[float, float]:
+        """A point inside face ``f``."""
+        poly = self.face_polygon(f)
+        if poly.is_empty:
+            return (math.nan, math.nan)
+        p = poly.point_on_surface()
+        return (p.x, p.y)
+
+    def __repr__(self) -> str:
+        return (
+            f"RegionGraph(poses={self.n_poses}, faces={self.n_faces}, "
+            f"adjacencies={self.n_adjacencies}, build={self.build_seconds * 1e3:.1f} ms)"
+        )
