@@ -26,6 +26,8 @@ from pydantic import (
 )
 from shapely.geometry import Polygon, box
 
+from rearrange.erosion import erode_polygon
+
 INSTANCE_FORMAT = "rearrangement-instance/1"
 
 #: Relative tolerance (times the workspace size) used by validation and the plan checker.
@@ -291,11 +293,12 @@ class Instance(BaseModel):
 
     @cached_property
     def free_space(self) -> Polygon:
-        """Where a disc centre may be: the workspace eroded by the radius, conservatively.
+        """Where a disc centre may be: the workspace eroded by the radius.
 
-        A rectangle erodes exactly.  A polygon is eroded by a radius slightly larger than
-        ``radius`` so that the polygonal approximation of the rounded corners around holes
-        and reflex vertices lies inside the true eroded set: sound, never too generous.
+        A rectangle erodes exactly.  A polygon's straight walls erode exactly and the rounded
+        corners (around holes and reflex vertices) by containing tangent polygons, with an
+        exact tangent at every pose touching a corner (:func:`rearrange.erosion.erode_polygon`):
+        sound, and a disc touching a wall can leave it.
         """
         r = self.radius
         if isinstance(self.workspace, RectangleWorkspace):
@@ -303,10 +306,7 @@ class Instance(BaseModel):
             if w < 2 * r or h < 2 * r:
                 return Polygon()
             return box(r, r, w - r, h - r)
-        quad = 32
-        grown = r / math.cos(math.pi / (4 * quad))
-        eroded = self.workspace_polygon.buffer(-grown, quad_segs=quad, join_style="round")
-        return eroded  # type: ignore[return-value]
+        return erode_polygon(self.workspace_polygon, r, self.poses())  # type: ignore[return-value]
 
     def poses(self) -> np.ndarray:
         """All pose centres as an array ``(2n + b, 2)``: starts, then goals, then buffers."""

@@ -250,7 +250,7 @@ def test_l_shaped_room_with_post():
 
 
 def test_disc_touching_a_polygon_wall():
-    # polygon workspaces are eroded a hair more than r: a touching disc is outside free_space
+    # polygon walls are eroded exactly: a touching disc's centre is on the free space's edge
     r = 1.0
     inst = Instance.model_validate(
         {
@@ -264,7 +264,7 @@ def test_disc_touching_a_polygon_wall():
         }
     )
     start, goal = (r, 5.0), (5.0, 6 + r)  # against the outer wall; on top of the post
-    assert not inst.free_space.covers(shapely.Point(start))
+    assert inst.free_space.distance(shapely.Point(start)) <= 1e-12
     path = find_path(inst, start, goal, np.empty((0, 2)))
     assert path is not None
     assert_valid_path(inst, path, start, goal, [])
