@@ -57,7 +57,7 @@ PROVED_INFEASIBLE = "proved_infeasible"
 
 PRESETS = ("paper-density", "paper-monotone", "paper-nonmonotone")
 
-DEFAULT_SOLVER = "rearrange.planners.run:solve"
+DEFAULT_SOLVER = "rearrange.pipeline:solve_outcome"
 
 
 class ConfigError(ValueError):
@@ -352,7 +352,7 @@ def check_planner_specs(cfg: BenchConfig) -> None:
             importlib.import_module(module)
         except Exception as err:  # any import failure is a config problem
             raise ConfigError(f"imports[{i}]: cannot import {module!r}: {err}") from None
-    from rearrange.planners.base import get_planner, planner_names
+    from rearrange.planners import get_planner, planner_names
 
     known = planner_names()
     for i, spec in enumerate(cfg.planners):
