@@ -13,7 +13,7 @@ from shapely.geometry import Polygon
 from rearrange.check import check_plan
 from rearrange.erosion import erode_polygon
 from rearrange.instance import Instance
-from rearrange.planners.run import solve
+from rearrange.pipeline import solve_outcome as solve
 
 ROOM = [[0, 0], [12, 0], [12, 8], [0, 8]]
 L_ROOM = [[0, 0], [10, 0], [10, 4], [4, 4], [4, 10], [0, 10]]  # reflex corner at (4, 4)

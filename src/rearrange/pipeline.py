@@ -32,6 +32,7 @@ import numpy as np
 from rearrange.check import CheckReport, check_plan
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import sample_buffers
+from rearrange.geometry.normalize import Normalization
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
 from rearrange.planners import get_planner
@@ -108,12 +109,20 @@ def solve_outcome(
         Unknown planner name (the message lists the known ones).
     rearrange.planners.base.PlannerOptionError
         A parameter the planner does not have, or of the wrong type.
+    rearrange.instance.InstanceError
+        Coordinates that doubles cannot hold to the geometry's tolerances (the message says
+        which; see :mod:`rearrange.geometry.normalize`).
+
+    Everything between the instance and the checker runs in the normalised frame (corner at
+    the origin, radius 1); the polylines are mapped back before the exact check.
     """
     t_start = time.perf_counter()
     deadline = Deadline.after(time_limit)
     cls = get_planner(planner)
     params = dict(params or {})
     algo = cls(**params)
+    norm = Normalization.of(instance)
+    work = norm.instance
     rng = np.random.default_rng(seed)
     stats: dict[str, Any] = {"seed": seed, "params": {**cls.parameters(), **params}}
     if time_limit is not None:
@@ -124,10 +133,8 @@ def solve_outcome(
     report: CheckReport | None = None
     result: PlannerResult
     try:
-        extra = (
-            None if cls.capabilities.monotone_only else _sampled_buffers(instance, n_buffers, rng)
-        )
-        problem = Problem(instance, extra)
+        extra = None if cls.capabilities.monotone_only else _sampled_buffers(work, n_buffers, rng)
+        problem = Problem(work, extra)
         stats["n_buffers"] = problem.n_poses - 2 * problem.n
         t0 = time.perf_counter()
         try:
@@ -148,7 +155,9 @@ def solve_outcome(
         if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
             t0 = time.perf_counter()
             try:
-                plan_moves = realize_moves(result.problem or problem, result.moves, deadline)
+                realized = result.problem or problem
+                plan_moves = realize_moves(realized, result.moves, deadline)
+                plan_moves = norm.moves_back(plan_moves, realized.poses)
             except DeadlineExceeded:
                 plan_moves = []
                 result = PlannerResult(
