@@ -98,7 +98,7 @@ def test_paths_end_exactly_on_the_original_poses() -> None:
 def test_round_trip_of_the_map() -> None:
     inst = transformed(CASES["l-with-post"], 1e-3, 1e6)
     norm = Normalization.of(inst)
-    assert norm.instance.radius == 1.0
+    assert 0.7 < norm.instance.radius < 1.42
     x0, y0, _, _ = norm.instance.workspace_polygon.bounds
     assert (x0, y0) == (0.0, 0.0)
     back = np.asarray(norm.to_original(norm.instance.starts))
@@ -122,13 +122,37 @@ def _room(width: float, r: float, offset: float = 0.0) -> Instance:
 
 def test_too_wide_a_workspace_is_refused() -> None:
     with pytest.raises(InstanceError, match="radii across") as err:
-        Normalization.of(_room(1e150, 1.0))
+        Normalization.of(_room(1e8, 1.0))
     assert "\n" not in str(err.value)
     Normalization.of(_room(MAX_SPAN, 1.0))  # the limit itself is fine
 
 
 def test_coordinates_doubles_cannot_resolve_are_refused() -> None:
     with pytest.raises(InstanceError, match=r"doubles are .* radii apart") as err:
-        Normalization.of(_room(10.0, 1e-3, offset=1e12))
+        Normalization.of(_room(10.0, 1.0, offset=9e9))  # ulp 1.9e-6
     assert "\n" not in str(err.value)
-    Normalization.of(_room(10.0, 1e-3, offset=1e7))  # an ulp of 1.9e-9: fine
+    Normalization.of(_room(10.0, 1.0, offset=4e9))  # an ulp of 4.8e-7: fine
+
+
+@pytest.mark.parametrize(("scale", "offset"), [(1e-6, 1e9), (1.0, -3e8), (1e6, 1e9)])
+def test_region_graph_and_paths_normalise_by_themselves(scale: float, offset: float) -> None:
+    from rearrange.check import check_moves
+    from rearrange.geometry.paths import find_path
+    from rearrange.plan import PlanMove
+    from rearrange.problem import Problem
+
+    base = transformed(CASES["generated"], 1.0, 0.0)
+    inst = transformed(CASES["generated"], scale, offset)
+    g0, g1 = Problem(base).graph(), Problem(inst).graph()
+    assert (g1.n_faces, g1.labels, g1.neighbors) == (g0.n_faces, g0.labels, g0.neighbors)
+    f = max(range(g0.n_faces), key=lambda k: g0.face_polygon(k).area)
+    ratio = g1.face_polygon(f).area / g0.face_polygon(f).area
+    assert ratio == pytest.approx(scale * scale, rel=1e-6)  # the translation rounds poses
+    # a disc crossing the room among the others, found without the pipeline's help
+    others = np.asarray(inst.starts[1:])
+    path = find_path(inst, inst.starts[0], inst.goals[0], others)
+    path0 = find_path(base, base.starts[0], base.goals[0], np.asarray(base.starts[1:]))
+    assert (path is None) == (path0 is None)
+    if path is not None and not any(np.allclose(inst.goals[0], o) for o in others):
+        report = check_moves(inst, [PlanMove(object=0, path=path)], require_goals=False)
+        assert report.valid, report.summary()

@@ -1,13 +1,17 @@
-"""Solve in a normalised frame: the workspace's corner at the origin, the disc radius 1.
+"""Solve in a normalised frame: the workspace's corner at the origin, the disc radius about 1.
 
 The region graph, the path finder and the planners work with tolerances relative to the
 radius (``1e-9 R`` vertex snapping, ``1e-11`` of the instance size, ...).  Far from the
 origin (a room at ``(1e10, -1e10)``) or very small or large (a radius of ``1e-12`` or a
 workspace ``1e150`` wide) those tolerances fall below what doubles resolve at the
 coordinates, or squares overflow, and answers go wrong.  :class:`Normalization` maps an
-instance to ``x' = (x - corner) / r`` (which only rounds, never changes the geometry beyond
-an ulp), the pipeline plans there and maps the polylines back with
+instance to ``x' = (x - corner) / s`` with ``s`` the power of two nearest the radius, an
+*exact* map (:func:`exact_frame`: no coordinate moves by an ulp, so touching discs still
+touch), the pipeline plans there and maps the polylines back with
 :meth:`Normalization.moves_back`; the exact checker judges them in the original frame.
+:class:`~rearrange.geometry.region_graph.RegionGraph` and
+:func:`~rearrange.geometry.paths.find_path` apply the same map internally, so direct callers
+get the same answers.
 
 It refuses, with an :class:`~rearrange.instance.InstanceError` naming the limit, only what
 doubles cannot hold:
@@ -58,6 +62,37 @@ class NormalizedInstance(Instance):
         return max(super().tolerance, self.tolerance_floor)
 
 
+def power_of_two_near(r: float) -> float:
+    """The power of two nearest ``r`` (in log scale): dividing by it is exact."""
+    return math.ldexp(1.0, round(math.log2(r)))
+
+
+def exact_frame(coords: np.ndarray, corner: Sequence[float], r: float) -> tuple[Point, float]:
+    """``(origin, scale)`` of an exact map ``x' = (x - origin) / scale`` of ``coords``.
+
+    ``scale`` is the power of two nearest ``r`` (so the radius becomes 0.71 .. 1.41 and
+    dividing rounds nothing); ``origin`` is ``corner`` on each axis where the coordinates lie
+    farther from 0 than they spread (only there does translating gain precision) and
+    subtracting it is exact for every coordinate (Sterbenz's lemma makes it so far from the
+    origin), else 0 on that axis.  The map and its inverse then move no point by an ulp, so
+    a disc touching a wall or a disc still touches it.
+    """
+    pts = np.asarray(coords, dtype=float).reshape(-1, 2)
+    origin = []
+    for axis in (0, 1):
+        t = float(corner[axis])
+        x = pts[:, axis]
+        if not abs(t) > float(x.max() - x.min()):
+            origin.append(0.0)
+            continue
+        d = x - t
+        # Knuth's TwoSum of x + (-t): the rounding error of d, exactly
+        bb = d - x
+        err = (x - (d - bb)) + (-t - bb)
+        origin.append(t if np.all(err == 0.0) and np.all(np.isfinite(d)) else 0.0)
+    return (origin[0], origin[1]), power_of_two_near(r)
+
+
 @dataclass(frozen=True)
 class Normalization:
     """The map ``x' = (x - origin) / scale`` of one instance, and its normalised copy."""
@@ -91,8 +126,13 @@ class Normalization:
                 f"{ulp:.3g} = {ulp / r:.3g} radii apart there (at most {MAX_ULP:g} radii can be "
                 "solved); move the instance nearer the origin"
             )
-        origin = (0.0, 0.0) if isinstance(instance.workspace, RectangleWorkspace) else (x0, y0)
-        norm = cls(instance, None, origin, r)  # type: ignore[arg-type]
+        if isinstance(instance.workspace, RectangleWorkspace):
+            origin, scale = (0.0, 0.0), power_of_two_near(r)
+        else:
+            ws = instance.workspace
+            coords = np.array([*ws.polygon, *(p for h in ws.holes for p in h)], dtype=float)
+            origin, scale = exact_frame(np.vstack([coords, pts]), (x0, y0), r)
+        norm = cls(instance, None, origin, scale)  # type: ignore[arg-type]
         object.__setattr__(norm, "instance", norm._normalized())
         return norm
 
@@ -158,7 +198,7 @@ class Normalization:
         return NormalizedInstance.model_construct(
             format=INSTANCE_FORMAT,
             workspace=workspace,
-            radius=1.0,
+            radius=orig.radius / s,
             starts=self.to_normalized(orig.starts),
             goals=self.to_normalized(orig.goals),
             buffers=self.to_normalized(orig.buffers),

@@ -37,6 +37,9 @@ returned polyline is checked exactly once more before it is returned.
 Passages of zero width (the single point two discs exactly ``4r`` apart leave, a chain of
 touching discs) are usually lost, as in the region graph, which counts them as closed; where
 rounding leaves one open, the path through it is exactly valid (it touches).
+
+An instance far from the origin, tiny or huge is solved in its exactly normalised frame
+(:class:`~rearrange.geometry.normalize.Normalization`) and the polyline mapped back.
 """
 
 from rearrange.geometry.paths.finder import find_path

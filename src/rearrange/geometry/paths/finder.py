@@ -12,6 +12,7 @@ import numpy as np
 import shapely
 import shapely.errors
 
+from rearrange.geometry.normalize import Normalization
 from rearrange.geometry.paths.discs import COARSE_STEP, FINE, DiscPolygons
 from rearrange.geometry.paths.mesh import Mesh
 from rearrange.instance import Instance, RectangleWorkspace
@@ -70,8 +71,42 @@ def find_path(
     >>> find_path(inst, (1, 1), (9, 1), [])  # nothing in the way
     [(1.0, 1.0), (9.0, 1.0)]
     """
-    ctx = _Context(instance, start_xy, goal_xy, obstacles)
-    return ctx.solve(guide)
+    norm = _normalization(instance)
+    if norm is None:
+        return _Context(instance, start_xy, goal_xy, obstacles).solve(guide)
+    # far from the origin, tiny or huge: solve in the exactly normalised frame, map back
+    s = _as_point(start_xy, "start_xy")
+    g = _as_point(goal_xy, "goal_xy")
+    obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
+    if not np.all(np.isfinite(obs)):
+        raise ValueError("obstacles must be finite (x, y) centres")
+    fwd = norm.to_normalized
+    line = None if guide is None else fwd(np.asarray(guide, dtype=float).reshape(-1, 2))
+    ns, ng = fwd([s, g])
+    path = _Context(norm.instance, ns, ng, np.asarray(fwd(obs)).reshape(-1, 2)).solve(line)
+    if path is None:
+        return None
+    out = norm.to_original(path)
+    out[0], out[-1] = s, g
+    return out
+
+
+#: Normalisations of the instances find_path saw last (id -> (instance, map or None)).
+_NORMALIZED: dict[int, tuple[Instance, Normalization | None]] = {}
+
+
+def _normalization(instance: Instance) -> Normalization | None:
+    """The exact normalisation of ``instance``, or ``None`` when it is the identity."""
+    hit = _NORMALIZED.get(id(instance))
+    if hit is not None and hit[0] is instance:
+        return hit[1]
+    norm: Normalization | None = Normalization.of(instance)
+    if norm is not None and norm.origin == (0.0, 0.0) and norm.scale == 1.0:
+        norm = None
+    if len(_NORMALIZED) >= 8:
+        _NORMALIZED.pop(next(iter(_NORMALIZED)))
+    _NORMALIZED[id(instance)] = (instance, norm)
+    return norm
 
 
 class _Context:

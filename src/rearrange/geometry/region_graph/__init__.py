@@ -26,6 +26,11 @@ half-edges at every vertex and the face cycles (orbits of the ``next`` permutati
 of different connected components of the subdivision are nested by ray shooting, and labels
 are propagated across arcs from exactly computed seeds.
 
+The construction works in an exactly normalised frame (corner at the origin when far from
+it, the radius divided by the nearest power of two, see
+:func:`~rearrange.geometry.normalize.exact_frame`), so its tolerances mean the same far from
+the origin and at any scale; face shapes are mapped back.
+
 The build runs in stages, each a function from typed records (:mod:`.records`) to a new
 one: circles and walls (:mod:`.circles`) -> vertices and edges (:mod:`.vertices`) ->
 half-edges and faces (:mod:`.faces`, components nested by :mod:`.nesting`) -> pose faces

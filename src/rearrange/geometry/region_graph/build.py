@@ -61,5 +61,7 @@ def build_subdivision(free: Polygon, poses: np.ndarray, r: float, deadline: Dead
     pose_face = locator.locate_poses()
     own_frame = Subdivision.of(circles, edges, half, faces, frame.R, rotation=0.0)
     labels, neighbors = labels_and_adjacency(frame, circles, own_frame, faces.n_faces, pose_face)
-    drawn = Subdivision.of(circles, edges, half, faces, frame.R, rotation=ROTATION)
+    drawn = Subdivision.of(
+        circles, edges, half, faces, frame.R, ROTATION, frame.origin, frame.scale
+    )
     return Built(labels, neighbors, pose_face, touch, drawn, locator)

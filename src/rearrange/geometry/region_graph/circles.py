@@ -13,12 +13,26 @@ from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 
 from rearrange.deadline import Deadline
+from rearrange.geometry.normalize import exact_frame, power_of_two_near
 from rearrange.geometry.region_graph.constants import INFLATION, MERGE, ROTATION
 from rearrange.geometry.region_graph.records import Circles, Frame, Walls
 
 
 def make_frame(free: Polygon, poses: np.ndarray, r: float, deadline: Deadline) -> Frame:
-    """Rotate free space and poses by ``ROTATION`` (generic rays, see ``constants``)."""
+    """Map free space and poses exactly to the normalised frame (corner at the origin when
+    far from it, radius near 1: :func:`~rearrange.geometry.normalize.exact_frame`), then
+    rotate them by ``ROTATION`` (generic rays, see ``constants``)."""
+    if free.is_empty:
+        origin, scale = (0.0, 0.0), power_of_two_near(r)
+    else:
+        x0, y0, _, _ = free.bounds
+        coords = np.vstack([shapely.get_coordinates(free), poses])
+        origin, scale = exact_frame(coords, (x0, y0), r)
+    shift = np.asarray(origin)
+    if origin != (0.0, 0.0) or scale != 1.0:
+        free = shapely.transform(free, lambda xy: (xy - shift) / scale)
+        poses = (poses - shift) / scale
+        r = r / scale
     ca, sa = math.cos(ROTATION), math.sin(ROTATION)
     return Frame(
         free=shapely.affinity.rotate(free, ROTATION, origin=(0, 0), use_radians=True),
@@ -26,6 +40,8 @@ def make_frame(free: Polygon, poses: np.ndarray, r: float, deadline: Deadline) -
         r=r,
         R=2.0 * r * (1.0 + INFLATION),
         deadline=deadline,
+        origin=origin,
+        scale=scale,
     )
 
 

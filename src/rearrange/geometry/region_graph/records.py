@@ -25,6 +25,9 @@ class Frame:
     r: float  # disc radius
     R: float  # inflated circle radius 2r(1 + INFLATION)
     deadline: Deadline
+    #: the exact map from the caller's frame: x_frame = rotate((x - origin) / scale)
+    origin: tuple[float, float] = (0.0, 0.0)
+    scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -121,6 +124,9 @@ class Subdivision:
     #: counts for Euler's formula V - E + F = 1 + K (F counts the unbounded face and the
     #: faces outside the free space; K is the number of connected components)
     euler: tuple[int, int, int, int] = (0, 0, 0, 0)
+    #: drawn points are rotated back, then mapped by ``x * scale + origin``
+    origin: tuple[float, float] = (0.0, 0.0)
+    scale: float = 1.0
 
     @classmethod
     def of(
@@ -131,8 +137,11 @@ class Subdivision:
         faces: Faces,
         R: float,
         rotation: float,
+        origin: tuple[float, float] = (0.0, 0.0),
+        scale: float = 1.0,
     ) -> Subdivision:
-        """The structure of the records, its coordinates rotated back by ``rotation``."""
+        """The structure of the records; drawn, it is rotated back by ``rotation`` and
+        mapped by ``x * scale + origin`` (the identity for the construction's own frame)."""
         return cls(
             edges.vx,
             edges.vy,
@@ -148,4 +157,6 @@ class Subdivision:
             faces.cycles,
             rotation=rotation,
             euler=faces.euler,
+            origin=origin,
+            scale=scale,
         )

@@ -37,7 +37,10 @@ def cycle_points(sub: Subdivision, first_he: int, per_radian: float = 24.0) -> n
         if he == first_he:
             break
     ca, sa = math.cos(sub.rotation), math.sin(sub.rotation)
-    return np.asarray(pts) @ np.array([[ca, -sa], [sa, ca]])
+    xy = np.asarray(pts) @ np.array([[ca, -sa], [sa, ca]])
+    if sub.origin != (0.0, 0.0) or sub.scale != 1.0:
+        xy = xy * sub.scale + np.asarray(sub.origin)
+    return xy
 
 
 def face_polygon(sub: Subdivision, f: int) -> Polygon:
