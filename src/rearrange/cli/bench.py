@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import signal
+from collections.abc import Iterator
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -12,6 +15,28 @@ from rearrange.cli.app import app, fail
 
 if TYPE_CHECKING:
     from rearrange.bench.config import BenchConfig
+
+
+class SweepTerminated(KeyboardInterrupt):
+    """``SIGTERM`` reached the sweep: it stops as on Ctrl-C (runs in flight are killed)."""
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """While the sweep runs, ``SIGTERM`` raises :class:`SweepTerminated` in the main thread."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise SweepTerminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: nothing to install
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 class ExecutorKind(StrEnum):
@@ -59,7 +84,13 @@ def bench(
     ] = False,
 ) -> None:
     """Run a benchmark sweep: every instance x planner x seed, each run isolated."""
-    from rearrange.bench.config import ConfigError, load_config, load_preset, preset_text
+    from rearrange.bench.config import (
+        ConfigError,
+        load_config,
+        load_preset,
+        preset_text,
+        read_config_text,
+    )
     from rearrange.bench.executors import ExecutorError
     from rearrange.bench.store import StoreError
     from rearrange.bench.sweep import run_sweep
@@ -72,28 +103,32 @@ def bench(
         fail(f"--jobs must be at least 1, got {jobs}")
     try:
         if show_config:
-            text = preset_text(preset, quick) if preset else Path(config).read_text()  # type: ignore[arg-type]
+            text = preset_text(preset, quick) if preset else read_config_text(config)  # type: ignore[arg-type]
             print(text, end="")
             return
         cfg = load_preset(preset, quick) if preset else load_config(config)  # type: ignore[arg-type]
         if dry_run:
             print(describe(cfg, jobs))
             return
-        result = run_sweep(
-            cfg,
-            output,
-            resume=resume,
-            jobs=jobs,
-            executor=executor.value,
-            address=address,
-            progress=progress,
-        )
+        with _terminate_as_interrupt():
+            result = run_sweep(
+                cfg,
+                output,
+                resume=resume,
+                jobs=jobs,
+                executor=executor.value,
+                address=address,
+                progress=progress,
+            )
     except (ConfigError, StoreError, ExecutorError) as err:
         fail(str(err))
     except OSError as err:
         fail(f"{err.filename or output}: {err.strerror or err}")
-    except KeyboardInterrupt:
-        fail(f"interrupted; the finished runs are in {output}: re-run with --resume", 130)
+    except KeyboardInterrupt as err:
+        how, code = (
+            ("terminated", 143) if isinstance(err, SweepTerminated) else ("interrupted", 130)
+        )
+        fail(f"{how}; the finished runs are in {output}: re-run with --resume", code)
     print(f"{len(result.rows)} runs done ({result.skipped} skipped as already done) -> {output}")
 
 
@@ -101,7 +136,7 @@ def describe(cfg: BenchConfig, jobs: int | None) -> str:
     """One line: runs, the cross product behind them, and the worst-case duration."""
     from rearrange.bench.executors import default_jobs
 
-    n_inst, n_plan, n_seed = len(cfg.instance_specs()), len(cfg.planners), len(cfg.run_seeds)
+    n_inst, n_plan, n_seed = cfg.count_instances(), len(cfg.planners), cfg.n_seeds
     runs = n_inst * n_plan * n_seed
     j = jobs or default_jobs()
     worst = runs * cfg.time_limit / j
