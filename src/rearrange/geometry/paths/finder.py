@@ -83,7 +83,8 @@ def find_path(
     fwd = norm.to_normalized
     line = None if guide is None else fwd(np.asarray(guide, dtype=float).reshape(-1, 2))
     ns, ng = fwd([s, g])
-    path = _Context(norm.instance, ns, ng, np.asarray(fwd(obs)).reshape(-1, 2)).solve(line)
+    nobs = (obs - np.asarray(norm.origin)) / norm.scale  # the same exact map, vectorised
+    path = _Context(norm.instance, ns, ng, nobs).solve(line)
     if path is None:
         return None
     out = norm.to_original(path)
