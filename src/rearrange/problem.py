@@ -16,7 +16,7 @@ from rearrange.deadline import Deadline
 from rearrange.instance import Instance, MixedRadiiError
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ class Problem:
     def graph(self, deadline: Deadline | None = None) -> RegionGraph:
         """The region graph over every pose, built once (polling ``deadline`` while building)."""
         if self._graph is None:
-            from rearrange.geometry.arrangement import RegionGraph
+            from rearrange.geometry.region_graph import RegionGraph
 
             if self.instance.radius is None:
                 raise MixedRadiiError(

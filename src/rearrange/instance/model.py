@@ -28,6 +28,7 @@ from pydantic import (
 from pydantic.json_schema import SkipJsonSchema
 from shapely.geometry import Polygon, box
 
+from rearrange.erosion import erode_polygon
 from rearrange.instance import radii as _radii
 from rearrange.instance.files import write_text_atomic
 from rearrange.instance.values import (
@@ -296,7 +297,7 @@ class Instance(BaseModel):
 
     @cached_property
     def free_space(self) -> Polygon:
-        """Where a disc centre may be: the workspace eroded by the radius, conservatively.
+        """Where a disc centre may be: the workspace eroded by the radius.
 
         With discs of different sizes: where the smallest disc's centre may be (see
         :meth:`free_space_for`).
@@ -306,19 +307,17 @@ class Instance(BaseModel):
     def free_space_for(self, r: float) -> Polygon:
         """Where the centre of a disc of radius ``r`` may be: the workspace eroded by ``r``.
 
-        A rectangle erodes exactly.  A polygon is eroded by a radius slightly larger than
-        ``r`` so that the polygonal approximation of the rounded corners around holes and
-        reflex vertices lies inside the true eroded set: sound, never too generous.
+        A rectangle erodes exactly.  A polygon's straight walls erode exactly and the rounded
+        corners (around holes and reflex vertices) by containing tangent polygons, with an
+        exact tangent at every pose touching a corner (:func:`rearrange.erosion.erode_polygon`):
+        sound, and a disc touching a wall can leave it.
         """
         if isinstance(self.workspace, RectangleWorkspace):
             w, h = self.workspace.width, self.workspace.height
             if w < 2 * r or h < 2 * r:
                 return Polygon()
             return box(r, r, w - r, h - r)
-        quad = 32
-        grown = r / math.cos(math.pi / (4 * quad))
-        eroded = self.workspace_polygon.buffer(-grown, quad_segs=quad, join_style="round")
-        return eroded  # type: ignore[return-value]
+        return erode_polygon(self.workspace_polygon, r, self.poses())  # type: ignore[return-value]
 
     def poses(self) -> np.ndarray:
         """All pose centres as an array ``(2n + b, 2)``: starts, then goals, then buffers."""

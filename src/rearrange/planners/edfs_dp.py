@@ -29,7 +29,7 @@ from rearrange.search.buffers import BufferTable, rank_objects
 from rearrange.search.dfs_dp import MonotoneSearch, SearchResult
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
     from rearrange.problem import Problem
 
 Routes = dict[int, tuple[int, ...]]

@@ -28,7 +28,7 @@ __all__ = ["Events", "PoseGraph", "build_events", "overlap_masks"]
 
 
 class PoseGraph(Protocol):
-    """The part of :class:`~rearrange.geometry.arrangement.RegionGraph` the search uses."""
+    """The part of :class:`~rearrange.geometry.region_graph.RegionGraph` the search uses."""
 
     n_poses: int
     labels: Sequence[int]
