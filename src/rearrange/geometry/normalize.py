@@ -199,6 +199,7 @@ class Normalization:
             format=INSTANCE_FORMAT,
             workspace=workspace,
             radius=orig.radius / s,
+            radii=tuple(r / s for r in orig.radii),
             starts=self.to_normalized(orig.starts),
             goals=self.to_normalized(orig.goals),
             buffers=self.to_normalized(orig.buffers),
