@@ -7,6 +7,7 @@ from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 
 from rearrange.generation import generate_instance
 from rearrange.pipeline import solve_outcome
+from rearrange.planners.base import PlannerOptionError
 
 
 @pytest.mark.parametrize(
@@ -34,10 +35,8 @@ def test_max_buffers_limits_the_levels():
         two_swaps(), planner="brute_force", params={"max_buffers": 1}, time_limit=20
     )
     assert out.plan.status == "infeasible"
-    bad = solve_outcome(
-        two_swaps(), planner="brute_force", params={"max_buffers": 3}, time_limit=20
-    )
-    assert bad.plan.status == "error" and "max_buffers" in bad.plan.stats["message"]
+    with pytest.raises(PlannerOptionError, match=r"brute_force\.max_buffers must be <= 2"):
+        solve_outcome(two_swaps(), planner="brute_force", params={"max_buffers": 3})
 
 
 @pytest.mark.parametrize("seed", range(8))

@@ -13,7 +13,8 @@ from rearrange.generation import generate_instance, sample_buffers
 from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
-from rearrange.planners.edfs_dp import (
+from rearrange.problem import Problem
+from rearrange.search.routed import (
     RoutedSearch,
     _combos_with_sum,
     fewest_routed,
@@ -21,7 +22,6 @@ from rearrange.planners.edfs_dp import (
     single_choices,
     transfers_and_buffers,
 )
-from rearrange.problem import Problem
 
 
 def routed(inst) -> RoutedSearch:

@@ -15,17 +15,12 @@ from rearrange.generation import generate_instance, sample_buffers
 from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner
 from rearrange.planners.base import Status
-from rearrange.planners.edfs_dp import RoutedSearch, transfers_and_buffers
-from rearrange.planners.informed import (
-    InformedOptions,
-    SuperNodeSearch,
-    add_visit,
-    dependency_cycles,
-    greedy_execution,
-    ranked_objects,
-)
+from rearrange.planners.informed import InformedOptions
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
+from rearrange.search.informed import SuperNodeSearch
+from rearrange.search.routed import RoutedSearch, add_visit, transfers_and_buffers
+from rearrange.search.supernodes import dependency_cycles, greedy_execution, ranked_objects
 
 
 @pytest.mark.parametrize(

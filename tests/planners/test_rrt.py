@@ -11,14 +11,14 @@ from nm_cases import chain, corridor_swap, ring, room_with_post, swap, two_swaps
 from rearrange.deadline import Deadline
 from rearrange.generation import generate_instance
 from rearrange.pipeline import solve_outcome
-from rearrange.planners.edfs_dp import RoutedSearch
-from rearrange.planners.rrt import (
+from rearrange.problem import Move, Problem
+from rearrange.search.routed import RoutedSearch
+from rearrange.search.tree import (
     ArrangementTree,
     fmrs_local,
     mrs_local,
     random_perturbation,
 )
-from rearrange.problem import Move, Problem
 
 RRTS = ["rrt_mrs", "rrt_fmrs", "rrt_dfs_dp", "supernode_rrt"]
 

@@ -13,6 +13,7 @@ from rearrange.planners.base import (
     planner_names,
     register,
 )
+from rearrange.search.options import option, options
 
 __all__ = [
     "Capabilities",
@@ -21,6 +22,8 @@ __all__ = [
     "PlannerResult",
     "Status",
     "get_planner",
+    "option",
+    "options",
     "planner_names",
     "register",
 ]

@@ -18,6 +18,13 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from rearrange.problem import Move
+from rearrange.search.options import (
+    OptionError,
+    build_options,
+    is_validated,
+    meanings,
+    options,
+)
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
@@ -56,19 +63,22 @@ class Capabilities:
     notes: str = ""
 
 
-@dataclass
+@options
 class NoOptions:
-    """A planner without parameters."""
+    """A planner without parameters of its own."""
 
 
-class PlannerOptionError(ValueError):
-    """A planner was given a parameter it does not have, or a value of the wrong type."""
+#: A parameter a planner does not have, or a value of the wrong type or out of range.
+PlannerOptionError = OptionError
 
 
 class Planner(ABC):
     """Base class of every planner: declare ``name``, ``summary``, ``capabilities``, ``Options``.
 
-    ``Options`` is a dataclass whose fields are the planner's parameters with their defaults.
+    ``Options`` is a class declared with :func:`~rearrange.search.options.options` whose fields
+    are the planner's parameters with their defaults, meanings and ranges; constructing the
+    planner validates them (:class:`PlannerOptionError`, one line).  A plain dataclass is still
+    accepted (its numbers must be >= 0, its booleans booleans).
     """
 
     name: ClassVar[str]
@@ -77,33 +87,29 @@ class Planner(ABC):
     Options: ClassVar[type] = NoOptions
 
     def __init__(self, **params: Any) -> None:
-        known = {f.name: f for f in dataclasses.fields(self.Options)}
-        for key, value in params.items():
+        known = self.parameters()
+        for key in params:
             if key not in known:
                 names = ", ".join(sorted(known)) or "none"
                 raise PlannerOptionError(
                     f"planner {self.name!r} has no parameter {key!r} (parameters: {names})"
                 )
-            default = getattr(self.Options(), key)
-            if isinstance(default, bool) and not isinstance(value, bool):
-                raise PlannerOptionError(f"{self.name}.{key} must be true or false, got {value!r}")
-            if (
-                isinstance(default, int | float)
-                and not isinstance(default, bool)
-                and (isinstance(value, bool) or not isinstance(value, int | float))
-            ):
-                raise PlannerOptionError(f"{self.name}.{key} must be a number, got {value!r}")
-            if type(default) is int and not isinstance(value, int):
-                raise PlannerOptionError(f"{self.name}.{key} must be an integer, got {value!r}")
-            if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
-                # every count, weight, share and time of our planners is non-negative
-                raise PlannerOptionError(f"{self.name}.{key} must be >= 0, got {value!r}")
-        self.options = self.Options(**params)
+        own = params
+        if is_validated(self.Options):
+            self.options = build_options(self.Options, self.name, own)
+        else:
+            _check_plain(self.name, self.Options, own)
+            self.options = self.Options(**own)
 
     @classmethod
     def parameters(cls) -> dict[str, Any]:
         """The planner's parameters and their defaults."""
         return dataclasses.asdict(cls.Options())
+
+    @classmethod
+    def parameter_meanings(cls) -> dict[str, str]:
+        """Each parameter's one-line meaning (empty for a plain dataclass's fields)."""
+        return meanings(cls.Options)
 
     @abstractmethod
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
@@ -137,3 +143,23 @@ def get_planner(name: str) -> type[Planner]:
     except KeyError:
         known = ", ".join(_REGISTRY)
         raise KeyError(f"unknown planner {name!r} (known: {known})") from None
+
+
+def _check_plain(owner: str, cls: type, params: dict[str, Any]) -> None:
+    """The checks of a plain-dataclass ``Options``: types of the defaults, numbers >= 0."""
+    defaults = cls()
+    for key, value in params.items():
+        default = getattr(defaults, key)
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise PlannerOptionError(f"{owner}.{key} must be true or false, got {value!r}")
+        if (
+            isinstance(default, int | float)
+            and not isinstance(default, bool)
+            and (isinstance(value, bool) or not isinstance(value, int | float))
+        ):
+            raise PlannerOptionError(f"{owner}.{key} must be a number, got {value!r}")
+        if type(default) is int and not isinstance(value, int):
+            raise PlannerOptionError(f"{owner}.{key} must be an integer, got {value!r}")
+        if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
+            # every count, weight, share and time of our planners is non-negative
+            raise PlannerOptionError(f"{owner}.{key} must be >= 0, got {value!r}")

@@ -1,38 +1,44 @@
-"""The optimum over up to two buffered discs at the discrete candidate poses (brute force).
+"""``brute_force``: the fewest buffer visits (0, 1, then 2) over the discrete candidate poses.
 
 Levels are tried in increasing order: 0 buffer visits (plain DFS_DP), then every single
 perturbation ``{o: (b,)}``, then every pair of visits, either two discs ``{o1: (b1,),
 o2: (b2,)}`` or one disc twice ``{o: (b1, b2)}``, where a buffer ``b`` is any candidate pose
 (sampled or given buffers, other discs' starts and goals) other than the disc's own goal.
-Each choice is decided completely by :class:`~rearrange.search.dfs_dp.MonotoneSearch` with
-those routes (every other disc moves once, straight to its goal), so the first plan found
-uses the fewest buffer visits in that space: the optimum the paper's experiment compares
-against.  ``infeasible`` means more than ``max_buffers`` visits are needed (or none works).
+Each choice is decided completely by the routed search
+(:func:`~rearrange.search.routed.fewest_routed`), so the first plan found uses the fewest
+buffer visits in that space: the optimum the paper's experiment compares against.
+``infeasible`` means more than ``max_buffers`` visits are needed (or none works).
 
 The result's ``stats["buffers_needed"]`` (0, 1 or 2) classifies an instance into the paper's
 1- and 2-buffer sets.  The number of choices grows as ``(n * P)^2`` for ``P`` poses, so the
 level-2 proof is expensive for large ``n``; choices are tried best-ranked first, so a
 solution, when there is one, tends to come early.
+
+References
+----------
+R. Wang, K. Gao, D. Nakhimovich, J. Yu, K. E. Bekris, "Uniform Object Rearrangement: From
+Complete Monotone Primitives to Efficient Non-Monotone Informed Search", ICRA 2021 (the
+brute-force optimum of its non-monotone experiment).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
-from rearrange.planners.edfs_dp import RoutedSearch, fewest_routed
+from rearrange.search.options import option, options
+from rearrange.search.routed import RoutedSearch, fewest_routed
 
 if TYPE_CHECKING:
     from rearrange.problem import Problem
 
 
-@dataclass
+@options
 class BruteForceOptions:
-    max_buffers: int = 2
+    max_buffers: int = option(2, "most buffer visits tried (levels 0 .. max_buffers)", ge=0, le=2)
 
 
 @register
@@ -51,9 +57,7 @@ class BruteForce(Planner):
     Options = BruteForceOptions
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
-        k = int(self.options.max_buffers)
-        if not 0 <= k <= 2:
-            return PlannerResult(Status.ERROR, message="brute_force.max_buffers must be 0, 1 or 2")
+        k = self.options.max_buffers
         search = RoutedSearch(problem, problem.graph(deadline))
         try:
             out = fewest_routed(search, k, deadline, same_disc=True)

@@ -7,15 +7,20 @@ monotone plan.  ``pruning = true`` (the default) applies the rules of
 directions, suffix and prefix layers), each of which keeps the search complete;
 ``pruning = false`` runs the paper's plain algorithm (objects in index order, the path
 dictionary only), so the paper's numbers can be reproduced beside ours.
+
+References
+----------
+R. Wang, K. Gao, D. Nakhimovich, J. Yu, K. E. Bekris, "Uniform Object Rearrangement: From
+Complete Monotone Primitives to Efficient Non-Monotone Informed Search", ICRA 2021 (DFS_DP).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
 from rearrange.search.dfs_dp import MonotoneSearch, SearchResult
+from rearrange.search.options import option, options
 
 if TYPE_CHECKING:
     import numpy as np
@@ -57,21 +62,20 @@ class DfsDp(Planner):
         notes="complete over the region graph: 'infeasible' proves no monotone plan exists",
     )
 
-    @dataclass
+    @options
     class Options:
-        pruning: bool = True  # false: the paper's plain algorithm
+        pruning: bool = option(True, "apply the pruning rules (false: the paper's plain DFS_DP)")
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         graph = problem.graph(deadline)
         goals = [problem.goal_pose(i) for i in range(problem.n)]
         search = MonotoneSearch(graph, goals, pruning=self.options.pruning)
         if self.options.pruning:
-            search.max_cached = 16  # fewer graph queries per state at n = 100 (about 40 %)
-            # and 4 walks per pairwise test: n = 100, D = 0.2, seed 9's backward search alone
-            # asks the graph 6 400 times instead of 33 800 (the routed searches keep 1)
+            # cached walks per pair, walks per pairwise test, moves other discs wait for
+            # first (rule 4): the settings that pay on large monotone instances (measured in
+            # benchmarks/results/notes.md; the routed searches keep the core's defaults)
+            search.max_cached = 16
             search.max_pair_cached = 4
-            # moves other discs wait for first (rule 4): n = 100, D = 0.2, seed 9 in 8 500
-            # states instead of 14 000
             search.waiting_first = True
         res = search.search(problem.initial_arrangement(), deadline=deadline)
         return search_result_to_planner_result(res)

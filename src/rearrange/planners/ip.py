@@ -1,25 +1,26 @@
 """``ip``: choose one walk per disc so that the dependency graph is acyclic (OR-Tools CP-SAT).
 
-Candidate walks come from :func:`~rearrange.search.walks.candidate_walks`: per disc up to
-``candidates`` walks with different interference sets (the minimum-constraint walk, then
-walks forbidding one more of the poses earlier walks touched).  The model has one Boolean
-per (disc, walk) with exactly one chosen per disc, and an integer position per disc with all
-positions different; choosing a walk that enters disc ``j``'s start forces ``j`` earlier,
-one that enters ``j``'s goal forces ``j`` later.  A solution's positions give the order.
+A thin planner around :func:`~rearrange.search.ip.acyclic_walk_order`: up to ``candidates``
+walks per disc, one chosen each, with move positions that respect every dependency the
+chosen walks create.  Only the enumerated walks are considered, so ``infeasible`` is no proof
+(the paper's IP solver pre-computed every path class instead, which did not scale past 10
+discs).
 
-What it misses: only the enumerated walks are considered, so a monotone plan that needs an
-interference set outside them (more than ``candidates`` classes, or ones the forbid-one-pose
-enumeration never reaches) is not found; ``infeasible`` is then no proof (the paper's IP
-solver pre-computed every path class instead, which did not scale past 10 discs).
+References
+----------
+S. D. Han, N. M. Stiffler, A. Krontiris, K. E. Bekris, J. Yu, "Complexity Results and Fast
+Methods for Optimal Tabletop Rearrangement with Overhand Grasps", IJRR 2018.
+R. Wang, K. Gao, D. Nakhimovich, J. Yu, K. E. Bekris, "Uniform Object Rearrangement: From
+Complete Monotone Primitives to Efficient Non-Monotone Informed Search", ICRA 2021.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
-from rearrange.search.walks import candidate_walks, dependencies
+from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
+from rearrange.search.ip import acyclic_walk_order
+from rearrange.search.options import option, options
 
 if TYPE_CHECKING:
     import numpy as np
@@ -44,78 +45,25 @@ class Ip(Planner):
         ),
     )
 
-    @dataclass
+    @options
     class Options:
-        candidates: int = 8
-        workers: int = 1
+        candidates: int = option(8, "candidate walks per disc", ge=1, le=10_000)
+        workers: int = option(1, "CP-SAT worker threads", ge=1, le=256)
+
+    def __init__(self, **params: Any) -> None:
+        super().__init__(**params)
+        # OR-Tools takes seconds to load on a cold start: here, not inside plan()'s deadline
+        import ortools.sat.python.cp_model  # noqa: F401
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
-        from ortools.sat.python import cp_model
-
-        graph = problem.graph(deadline)
-        n = problem.n
-        counted = problem.start_mask | problem.goal_mask
-        static = problem.static_objects()
-        fixed = 0
-        for i in static:
-            fixed |= (1 << problem.start_pose(i)) | (1 << problem.goal_pose(i))
-        movers = [i for i in range(n) if i not in static]
-        cands: dict[int, list[tuple[tuple[int, ...], int]]] = {}
-        for i in movers:
-            s, g = problem.start_pose(i), problem.goal_pose(i)
-            own = (1 << s) | (1 << g)
-            limit = max(1, int(self.options.candidates))
-            cands[i] = candidate_walks(
-                graph, s, g, counted & ~own & ~fixed, limit, deadline, forbidden=fixed
-            )
-            if not cands[i]:
-                return PlannerResult(
-                    Status.INFEASIBLE,
-                    stats={"nodes": 0},
-                    message=f"object {i} has no walk to its goal in the region graph",
-                )
-        deadline.check()
-        model = cp_model.CpModel()
-        pos = {i: model.NewIntVar(0, max(0, len(movers) - 1), f"t{i}") for i in movers}
-        if len(movers) > 1:
-            model.AddAllDifferent(list(pos.values()))
-        choice: dict[tuple[int, int], object] = {}
-        for i in movers:
-            xs = []
-            for c, (_, touched) in enumerate(cands[i]):
-                x = model.NewBoolVar(f"x{i}_{c}")
-                xs.append(x)
-                choice[i, c] = x
-                before, after = dependencies(n, i, touched)
-                for j in before:
-                    if j in pos:
-                        model.Add(pos[j] < pos[i]).OnlyEnforceIf(x)
-                for j in after:
-                    if j in pos:
-                        model.Add(pos[i] < pos[j]).OnlyEnforceIf(x)
-            model.AddExactlyOne(xs)
-        solver = cp_model.CpSolver()
-        remaining = deadline.remaining()
-        solver.parameters.max_time_in_seconds = max(0.01, min(remaining, 1e6))
-        solver.parameters.num_workers = max(1, int(self.options.workers))
-        solver.parameters.random_seed = int(rng.integers(0, 2**31 - 1))
-        status = solver.Solve(model)
-        stats = {
-            "nodes": int(solver.NumBranches()),
-            "candidates": sum(len(v) for v in cands.values()),
-            "cp_status": solver.StatusName(status),
-        }
-        if status in (cp_model.OPTIMAL, cp_model.FEASIBLE):
-            order = sorted(movers, key=lambda i: solver.Value(pos[i]))
-            moves = []
-            for i in order:
-                c = next(c for c in range(len(cands[i])) if solver.Value(choice[i, c]))
-                moves.append(Move(i, problem.start_pose(i), problem.goal_pose(i), cands[i][c][0]))
-            return PlannerResult(Status.SOLVED, moves=moves, stats=stats)
-        if status == cp_model.INFEASIBLE:
-            return PlannerResult(
-                Status.INFEASIBLE,
-                stats=stats,
-                message="no acyclic choice among the candidate walks (ip is incomplete)",
-            )
-        return PlannerResult(Status.TIMEOUT, stats=stats, message="CP-SAT reached the time limit")
+        out = acyclic_walk_order(
+            problem,
+            problem.graph(deadline),
+            deadline,
+            candidates=self.options.candidates,
+            workers=self.options.workers,
+            seed=int(rng.integers(0, 2**31 - 1)),
+        )
+        return PlannerResult(
+            Status(out.status), moves=out.moves, stats=out.stats, message=out.message
+        )

@@ -1,22 +1,25 @@
 """``mrs``: the monotone rearrangement solver of Stilman et al., backtracking over orders.
 
-Depth-first over *sequences* of moves: at each step try every disc not yet at its goal whose
-walk to the goal is clear, recurse, and undo on failure.  Unlike DFS_DP it never merges two
-orders that reach the same set of discs at goal, so it may visit a subset once per order
-(``O(n!)``), which is the point of the comparison in the paper.  It shares the path
-dictionary (a cached walk is reused while still clear) and is complete over the region
-graph: ``infeasible`` proves that no monotone plan exists.
+A thin planner around :func:`~rearrange.search.mrs.backtrack_orders` from the starts, with
+the path dictionary of :class:`~rearrange.search.dfs_dp.MonotoneSearch` as its walk query (a
+cached walk is reused while still clear).  It never merges two orders that reach the same
+set of discs at goal (``O(n!)``), which is the point of the comparison in the paper; it is
+complete over the region graph: ``infeasible`` proves that no monotone plan exists.
+
+References
+----------
+M. Stilman, J.-U. Schamburek, J. Kuffner, T. Asfour, "Manipulation Planning Among Movable
+Obstacles", ICRA 2007.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
-from rearrange.planners.base import Capabilities, Move, Planner, PlannerResult, Status, register
+from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
 from rearrange.search.dfs_dp import MonotoneSearch
+from rearrange.search.mrs import backtrack_orders
 
 if TYPE_CHECKING:
     import numpy as np
@@ -38,87 +41,19 @@ class Mrs(Planner):
         notes="complete over the region graph but O(n!) in the worst case",
     )
 
-    @dataclass
-    class Options:
-        pass
-
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         graph = problem.graph(deadline)
-        n = problem.n
-        goals = [problem.goal_pose(i) for i in range(n)]
+        goals = [problem.goal_pose(i) for i in range(problem.n)]
         cache = MonotoneSearch(graph, goals, pruning=False)  # its path dictionary only
-        pos = problem.initial_arrangement()
         stats: dict[str, int] = {"nodes": 1}
         try:
-            moves, _ = backtrack_orders(cache.clear, pos, goals, deadline, stats=stats)
+            moves, _ = backtrack_orders(
+                cache.clear, problem.initial_arrangement(), goals, deadline, stats=stats
+            )
         except DeadlineExceeded:
-            return PlannerResult(Status.TIMEOUT, stats={**stats, **_counts(cache)})
-        if moves is not None:
-            return PlannerResult(Status.SOLVED, moves=moves, stats={**stats, **_counts(cache)})
-        return PlannerResult(
-            Status.INFEASIBLE,
-            stats={**stats, **_counts(cache)},
-            message="every order of moves was tried",
-        )
-
-
-def backtrack_orders(
-    clear: Callable[..., tuple[int, tuple[int, ...] | None] | None],
-    current: Sequence[int],
-    goals: Sequence[int],
-    deadline: Deadline,
-    *,
-    keep_reached: int = 0,
-    stats: dict[str, int] | None = None,
-) -> tuple[list[Move] | None, list[tuple[tuple[int, ...], list[Move]]]]:
-    """mRS from any arrangement: depth-first over move sequences, undoing on failure.
-
-    ``clear(a, b, occupied, use_blockers=False)`` is the path dictionary's query (a cached
-    walk while still clear, else the region graph's).  Returns the moves bringing every disc
-    from ``current`` to its goal (or ``None`` once every order failed) and up to
-    ``keep_reached`` arrangements reached on the way with the moves that reach them (the
-    RRT baseline grows its tree with them).  Raises ``DeadlineExceeded``; counts expanded
-    nodes in ``stats["nodes"]``.
-    """
-    stats = stats if stats is not None else {"nodes": 1}
-    pos = list(current)
-    occ = 0
-    for p in pos:
-        occ |= 1 << p
-    path: list[Move] = []
-    reached: list[tuple[tuple[int, ...], list[Move]]] = []
-    # frames: (remaining objects, occupied, index of the next candidate)
-    stack: list[list[Any]] = [[[i for i in range(len(pos)) if pos[i] != goals[i]], occ, 0]]
-    polls = 0
-    while stack:
-        polls += 1
-        if not polls % 64:
-            deadline.check()
-        frame = stack[-1]
-        remaining, occ, i = frame
-        if not remaining:
-            return list(path), reached
-        if i >= len(remaining):
-            stack.pop()
-            if path:
-                m = path.pop()
-                pos[m.obj] = m.src
-            continue
-        frame[2] = i + 1
-        o = remaining[i]
-        a, b = pos[o], goals[o]
-        occ_wo = occ & ~(1 << a)
-        hit = clear(a, b, occ_wo, use_blockers=False)
-        if hit is None:
-            continue
-        stats["nodes"] = stats.get("nodes", 0) + 1
-        path.append(Move(o, a, b, hit[1]))
-        pos[o] = b
-        if len(reached) < keep_reached:
-            reached.append((tuple(pos), list(path)))
-        stack.append([[x for x in remaining if x != o], occ_wo | (1 << b), 0])
-    return None, reached
-
-
-def _counts(cache: MonotoneSearch) -> dict[str, int]:
-    return {"queries": cache.queries, "path_cache_hits": cache.path_hits}
+            moves, status = None, Status.TIMEOUT
+        else:
+            status = Status.SOLVED if moves is not None else Status.INFEASIBLE
+        stats |= {"queries": cache.queries, "path_cache_hits": cache.path_hits}
+        message = "every order of moves was tried" if status == Status.INFEASIBLE else ""
+        return PlannerResult(status, moves=moves, stats=stats, message=message)
