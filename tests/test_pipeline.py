@@ -31,7 +31,7 @@ def test_solved_plan_carries_the_statistics() -> None:
     ):
         assert key in plan.stats, key
     assert plan.stats["seed"] == 3
-    assert plan.stats["params"] == {"pruning": True}
+    assert plan.stats["params"] == {"pruning": True, "max_memory_mib": 4096}
     assert plan.stats["transfers"] == len(plan.moves)
     assert plan.stats["buffers_used"] == 0
     assert plan.planner == "dfs_dp"

@@ -7,8 +7,11 @@ happens into a :class:`~rearrange.plan.Plan` with a status:
 * ``solved``: the planner's moves, realized as polylines, passed the exact checker;
 * ``infeasible``: the planner exhausted its search space (for a complete planner: a proof);
 * ``timeout``: the deadline passed (a planner's best plan so far is kept when it checks);
-* ``error``: the planner raised, the moves could not be realized, or the checker rejected
-  them (the message says which; a plan never claims ``solved`` without the checker's word).
+* ``error``: the planner raised, the moves could not be realized, the checker rejected
+  them, or the planner's memory cap (``max_memory_mib``, every planner's parameter) was
+  reached before any plan (the message says which; a plan never claims ``solved`` without
+  the checker's word).  A planner stopped by its memory cap with a plan in hand ends as
+  ``timeout`` with that plan.
 
 Examples
 --------
@@ -30,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from rearrange.check import CheckReport, check_plan
-from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.deadline import Deadline, DeadlineExceeded, MemoryCapExceeded, memory_cap
 from rearrange.generation import sample_buffers
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
@@ -62,6 +65,15 @@ def _sampled_buffers(
     if count <= 0:
         return None
     return sample_buffers(instance, int(count), rng)
+
+
+def _capped(result: PlannerResult, message: str) -> PlannerResult:
+    """A run the memory cap ended: ``timeout`` with the best plan so far, else ``error``."""
+    if result.status == Status.SOLVED:
+        return result  # finished before the cap bit
+    if result.moves and result.status == Status.TIMEOUT:
+        return PlannerResult(Status.TIMEOUT, result.moves, result.stats, message, result.problem)
+    return PlannerResult(Status.ERROR, stats=result.stats, message=message)
 
 
 def solve(
@@ -128,22 +140,26 @@ def solve_outcome(
         )
         problem = Problem(instance, extra)
         stats["n_buffers"] = problem.n_poses - 2 * problem.n
-        t0 = time.perf_counter()
-        try:
-            graph = problem.graph(deadline)
-        finally:
-            graph_seconds = time.perf_counter() - t0
-        stats["faces"] = graph.n_faces
-        stats["poses"] = graph.n_poses
-        t0 = time.perf_counter()
-        try:
-            result = algo.plan(problem, deadline, rng)
-        except DeadlineExceeded:
-            result = PlannerResult(Status.TIMEOUT, message="time limit reached")
-        except Exception as err:  # a planner bug must not take the caller down
-            result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
-        finally:
-            planning_seconds = time.perf_counter() - t0
+        # the planner's memory cap covers the graph and the planning (every deadline polled)
+        with memory_cap(algo.common.max_memory_mib) as guard:
+            t0 = time.perf_counter()
+            try:
+                graph = problem.graph(deadline)
+            finally:
+                graph_seconds = time.perf_counter() - t0
+            stats["faces"] = graph.n_faces
+            stats["poses"] = graph.n_poses
+            t0 = time.perf_counter()
+            try:
+                result = algo.plan(problem, deadline, rng)
+            except DeadlineExceeded as err:
+                result = PlannerResult(Status.TIMEOUT, message=str(err) or "time limit reached")
+            except Exception as err:  # a planner bug must not take the caller down
+                result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+            finally:
+                planning_seconds = time.perf_counter() - t0
+        if guard is not None and guard.reached:
+            result = _capped(result, guard.message())
         if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
             t0 = time.perf_counter()
             try:
@@ -162,6 +178,8 @@ def solve_outcome(
                 )
             finally:
                 path_seconds = time.perf_counter() - t0
+    except MemoryCapExceeded as err:
+        result = PlannerResult(Status.ERROR, message=f"{err} building the graph")
     except DeadlineExceeded:
         result = PlannerResult(Status.TIMEOUT, message="time limit reached building the graph")
     except Exception as err:

@@ -55,7 +55,7 @@ def test_solve_file_with_params_and_seed(tmp_path: Path, capsys) -> None:
     )
     assert rc == 0
     stats = json.loads(out.read_text())["stats"]
-    assert stats["params"] == {"pruning": False}
+    assert stats["params"] == {"pruning": False, "max_memory_mib": 4096}
     assert stats["seed"] == 4
 
 

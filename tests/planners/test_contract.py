@@ -24,7 +24,7 @@ from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import generate_instance, sample_buffers
 from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner, planner_names
-from rearrange.planners.base import PlannerOptionError
+from rearrange.planners.base import CommonOptions, PlannerOptionError
 from rearrange.problem import Problem
 from rearrange.search.options import is_validated
 
@@ -74,7 +74,7 @@ def test_parameters_round_trip(name):
     cls = get_planner(name)
     params = cls.parameters()
     built = cls(**params)
-    assert dataclasses.asdict(built.options) == params
+    assert dataclasses.asdict(built.options) | dataclasses.asdict(built.common) == params
     assert built.options == cls().options
     if is_validated(cls.Options):
         meanings = cls.parameter_meanings()
@@ -113,9 +113,9 @@ def test_bad_parameters_are_refused_at_construction_in_one_line(name):
     cls = get_planner(name)
     with pytest.raises(PlannerOptionError, match="no parameter"):
         cls(no_such_parameter=1)
-    fields = getattr(cls.Options, "__pydantic_fields__", {})
+    fields = getattr(cls.Options, "__pydantic_fields__", {}) | CommonOptions.__pydantic_fields__
     for key, default in cls.parameters().items():
-        validated = is_validated(cls.Options)
+        validated = is_validated(cls.Options) or key in CommonOptions.__pydantic_fields__
         for value in _bad_values(default, fields.get(key), validated):
             with pytest.raises(PlannerOptionError) as err:
                 cls(**{key: value})

@@ -23,6 +23,7 @@ from rearrange.search.options import (
     build_options,
     is_validated,
     meanings,
+    option,
     options,
 )
 
@@ -68,6 +69,15 @@ class NoOptions:
     """A planner without parameters of its own."""
 
 
+@options
+class CommonOptions:
+    """Parameters every planner takes, whatever its own ``Options``."""
+
+    max_memory_mib: int = option(
+        4096, "resident memory (MiB) of the process at which the run ends (0: no cap)", ge=0
+    )
+
+
 #: A parameter a planner does not have, or a value of the wrong type or out of range.
 PlannerOptionError = OptionError
 
@@ -78,7 +88,8 @@ class Planner(ABC):
     ``Options`` is a class declared with :func:`~rearrange.search.options.options` whose fields
     are the planner's parameters with their defaults, meanings and ranges; constructing the
     planner validates them (:class:`PlannerOptionError`, one line).  A plain dataclass is still
-    accepted (its numbers must be >= 0, its booleans booleans).
+    accepted (its numbers must be >= 0, its booleans booleans).  Every planner also takes the
+    :class:`CommonOptions` (``self.common``).
     """
 
     name: ClassVar[str]
@@ -94,7 +105,10 @@ class Planner(ABC):
                 raise PlannerOptionError(
                     f"planner {self.name!r} has no parameter {key!r} (parameters: {names})"
                 )
-        own = params
+        common_names = {f.name for f in dataclasses.fields(CommonOptions)}
+        common = {k: v for k, v in params.items() if k in common_names}
+        own = {k: v for k, v in params.items() if k not in common_names}
+        self.common: CommonOptions = build_options(CommonOptions, self.name, common)
         if is_validated(self.Options):
             self.options = build_options(self.Options, self.name, own)
         else:
@@ -103,13 +117,13 @@ class Planner(ABC):
 
     @classmethod
     def parameters(cls) -> dict[str, Any]:
-        """The planner's parameters and their defaults."""
-        return dataclasses.asdict(cls.Options())
+        """The planner's parameters and their defaults (its own, then the common ones)."""
+        return dataclasses.asdict(cls.Options()) | dataclasses.asdict(CommonOptions())
 
     @classmethod
     def parameter_meanings(cls) -> dict[str, str]:
         """Each parameter's one-line meaning (empty for a plain dataclass's fields)."""
-        return meanings(cls.Options)
+        return meanings(cls.Options) | meanings(CommonOptions)
 
     @abstractmethod
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:

@@ -94,6 +94,10 @@ from rearrange.search.routed import (
 from rearrange.search.supernodes import dependency_cycles, greedy_execution, ranked_objects
 from rearrange.search.tree import TreeGrower, dfs_dp_local
 
+#: Choices ``(root, routes)`` remembered as tried (about 300 bytes each at n = 10); past this
+#: the memory restarts, so a repeated choice is searched again (same answer, more time).
+MAX_SEEN = 1_000_000
+
 
 class SuperNodeSettings(Protocol):
     """What :class:`SuperNodeSearch` reads from its options (the ``informed`` planner's)."""
@@ -354,6 +358,8 @@ class SuperNodeSearch:
             routes = add_visit(routes0, o, b)
             if (root, routes) in self.seen:
                 continue
+            if len(self.seen) >= MAX_SEEN:
+                self.seen.clear()  # bounded memory: a repeat now costs a search, not an answer
             self.seen.add((root, routes))
             lb = self.lower_bound(routes)
             if lb:  # a dependency cycle is left: EDFS_DP would fail, skip the call

@@ -146,6 +146,7 @@ def route_choices(
     positions: Sequence[int],
     k: int,
     same_disc: bool = False,
+    deadline: Deadline | None = None,
 ) -> Iterator[Routes]:
     """Every choice of ``k`` buffer visits, best-ranked combinations first.
 
@@ -153,7 +154,8 @@ def route_choices(
     in order of their rank sum (so the most promising pairs come first).  With ``same_disc``
     (and ``k = 2``) also one disc visiting two buffers in a row, after the distinct pairs.
     Buffers are all candidate poses (``reachable_only=False``): a pose occupied now may be
-    free when the routed disc gets there.
+    free when the routed disc gets there.  ``deadline`` is polled while combinations that
+    route one disc twice are skipped (at large ``k`` most are, for long stretches).
     """
     if k <= 0:
         yield {}
@@ -165,8 +167,12 @@ def route_choices(
         return
     m = len(singles)
     # combinations of k indices into `singles`, by increasing index sum
+    skipped = 0
     for total in range(k * (k - 1) // 2, k * m):
         for combo in _combos_with_sum(m, k, total):
+            skipped += 1
+            if deadline is not None and not skipped % 4096:
+                deadline.check()
             objs = [singles[i][0] for i in combo]
             if len(set(objs)) == k:
                 yield {singles[i][0]: (singles[i][1],) for i in combo}
@@ -220,7 +226,7 @@ def fewest_routed(
     tried = 0
     start = search.start
     for level in range(max_level + 1):
-        for routes in route_choices(search.table, start, level, same_disc):
+        for routes in route_choices(search.table, start, level, same_disc, deadline):
             deadline.check()
             tried += 1
             res = search.run(start, routes, deadline)

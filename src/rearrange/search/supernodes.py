@@ -31,6 +31,10 @@ if TYPE_CHECKING:
 
     from rearrange.deadline import Deadline
 
+#: Route keys remembered as tried (about 200 bytes each); past this the memory restarts, so
+#: a repeated choice is searched again (same answer, more time).
+MAX_SEEN = 1_000_000
+
 
 def greedy_execution(
     search: RoutedSearch, root: Arrangement, routes: dict[int, tuple[int, ...]]
@@ -145,12 +149,15 @@ def grow_super_nodes(
     search: RoutedSearch,
     deadline: Deadline,
     rng: np.random.Generator,
+    max_super_nodes: int = 100_000,
 ) -> tuple[list[Move] | None, dict[str, Any]]:
     """Random super node, random perturbation, EDFS_DP from the start (the paper's baseline).
 
     Each iteration picks a super node uniformly, adds a random perturbation (a random disc
     not at its goal, a random candidate pose) and runs the routed search; a failure adds the
-    new super node.  Returns the plan (``None`` when the deadline passed first) and counts.
+    new super node, up to ``max_super_nodes`` (then the tree stops growing; the perturbations
+    of its nodes are still drawn).  Tried routes are remembered up to :data:`MAX_SEEN`.
+    Returns the plan (``None`` when the deadline passed first) and counts.
     """
     n = search.n
     nodes: list[RouteKey] = [()]
@@ -172,11 +179,13 @@ def grow_super_nodes(
             routes = add_visit(routes0, o, b)
             if routes in seen:
                 continue
+            if len(seen) >= MAX_SEEN:
+                seen.clear()  # bounded memory: a repeat now costs a search, not an answer
             seen.add(routes)
             res = search.run(search.start, route_dict(routes), deadline)
             if res.solved:
                 found = list(res.moves or [])
-            else:
+            elif len(nodes) < max_super_nodes:
                 nodes.append(routes)
     except DeadlineExceeded:
         pass
