@@ -15,6 +15,7 @@ from rearrange.planners.base import (
     register,
     require_supported,
 )
+from rearrange.search.options import option, options
 
 __all__ = [
     "Capabilities",
@@ -24,6 +25,8 @@ __all__ = [
     "PlannerResult",
     "Status",
     "get_planner",
+    "option",
+    "options",
     "planner_names",
     "register",
     "require_supported",

@@ -19,6 +19,14 @@ import numpy as np
 
 from rearrange.instance import MixedRadiiError
 from rearrange.problem import Move
+from rearrange.search.options import (
+    OptionError,
+    build_options,
+    is_validated,
+    meanings,
+    option,
+    options,
+)
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
@@ -73,19 +81,32 @@ def require_supported(instance: Instance, capabilities: Capabilities, planner: s
         )
 
 
-@dataclass
+@options
 class NoOptions:
-    """A planner without parameters."""
+    """A planner without parameters of its own."""
 
 
-class PlannerOptionError(ValueError):
-    """A planner was given a parameter it does not have, or a value of the wrong type."""
+@options
+class CommonOptions:
+    """Parameters every planner takes, whatever its own ``Options``."""
+
+    max_memory_mib: int = option(
+        4096, "resident memory (MiB) of the process at which the run ends (0: no cap)", ge=0
+    )
+
+
+#: A parameter a planner does not have, or a value of the wrong type or out of range.
+PlannerOptionError = OptionError
 
 
 class Planner(ABC):
     """Base class of every planner: declare ``name``, ``summary``, ``capabilities``, ``Options``.
 
-    ``Options`` is a dataclass whose fields are the planner's parameters with their defaults.
+    ``Options`` is a class declared with :func:`~rearrange.search.options.options` whose fields
+    are the planner's parameters with their defaults, meanings and ranges; constructing the
+    planner validates them (:class:`PlannerOptionError`, one line).  A plain dataclass is still
+    accepted (its numbers must be >= 0, its booleans booleans).  Every planner also takes the
+    :class:`CommonOptions` (``self.common``).
     """
 
     name: ClassVar[str]
@@ -94,33 +115,32 @@ class Planner(ABC):
     Options: ClassVar[type] = NoOptions
 
     def __init__(self, **params: Any) -> None:
-        known = {f.name: f for f in dataclasses.fields(self.Options)}
-        for key, value in params.items():
+        known = self.parameters()
+        for key in params:
             if key not in known:
                 names = ", ".join(sorted(known)) or "none"
                 raise PlannerOptionError(
                     f"planner {self.name!r} has no parameter {key!r} (parameters: {names})"
                 )
-            default = getattr(self.Options(), key)
-            if isinstance(default, bool) and not isinstance(value, bool):
-                raise PlannerOptionError(f"{self.name}.{key} must be true or false, got {value!r}")
-            if (
-                isinstance(default, int | float)
-                and not isinstance(default, bool)
-                and (isinstance(value, bool) or not isinstance(value, int | float))
-            ):
-                raise PlannerOptionError(f"{self.name}.{key} must be a number, got {value!r}")
-            if type(default) is int and not isinstance(value, int):
-                raise PlannerOptionError(f"{self.name}.{key} must be an integer, got {value!r}")
-            if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
-                # every count, weight, share and time of our planners is non-negative
-                raise PlannerOptionError(f"{self.name}.{key} must be >= 0, got {value!r}")
-        self.options = self.Options(**params)
+        common_names = {f.name for f in dataclasses.fields(CommonOptions)}
+        common = {k: v for k, v in params.items() if k in common_names}
+        own = {k: v for k, v in params.items() if k not in common_names}
+        self.common: CommonOptions = build_options(CommonOptions, self.name, common)
+        if is_validated(self.Options):
+            self.options = build_options(self.Options, self.name, own)
+        else:
+            _check_plain(self.name, self.Options, own)
+            self.options = self.Options(**own)
 
     @classmethod
     def parameters(cls) -> dict[str, Any]:
-        """The planner's parameters and their defaults."""
-        return dataclasses.asdict(cls.Options())
+        """The planner's parameters and their defaults (its own, then the common ones)."""
+        return dataclasses.asdict(cls.Options()) | dataclasses.asdict(CommonOptions())
+
+    @classmethod
+    def parameter_meanings(cls) -> dict[str, str]:
+        """Each parameter's one-line meaning (empty for a plain dataclass's fields)."""
+        return meanings(cls.Options) | meanings(CommonOptions)
 
     @abstractmethod
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
@@ -136,3 +156,23 @@ def register(cls: type[Planner]) -> type[Planner]:
         raise ValueError(f"two planners are named {cls.name!r}")
     _REGISTRY[cls.name] = cls
     return cls
+
+
+def _check_plain(owner: str, cls: type, params: dict[str, Any]) -> None:
+    """The checks of a plain-dataclass ``Options``: types of the defaults, numbers >= 0."""
+    defaults = cls()
+    for key, value in params.items():
+        default = getattr(defaults, key)
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise PlannerOptionError(f"{owner}.{key} must be true or false, got {value!r}")
+        if (
+            isinstance(default, int | float)
+            and not isinstance(default, bool)
+            and (isinstance(value, bool) or not isinstance(value, int | float))
+        ):
+            raise PlannerOptionError(f"{owner}.{key} must be a number, got {value!r}")
+        if type(default) is int and not isinstance(value, int):
+            raise PlannerOptionError(f"{owner}.{key} must be an integer, got {value!r}")
+        if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
+            # every count, weight, share and time of our planners is non-negative
+            raise PlannerOptionError(f"{owner}.{key} must be >= 0, got {value!r}")
