@@ -7,8 +7,11 @@ happens into a :class:`~rearrange.plan.Plan` with a status:
 * ``solved``: the planner's moves, realized as polylines, passed the exact checker;
 * ``infeasible``: the planner exhausted its search space (for a complete planner: a proof);
 * ``timeout``: the deadline passed (a planner's best plan so far is kept when it checks);
-* ``error``: the planner raised, the moves could not be realized, or the checker rejected
-  them (the message says which; a plan never claims ``solved`` without the checker's word).
+* ``error``: the planner raised, the moves could not be realized, the checker rejected
+  them, or the planner's memory cap (``max_memory_mib``, every planner's parameter) was
+  reached before any plan (the message says which; a plan never claims ``solved`` without
+  the checker's word).  A planner stopped by its memory cap with a plan in hand ends as
+  ``timeout`` with that plan.
 
 Examples
 --------
@@ -30,11 +33,13 @@ from typing import Any
 import numpy as np
 
 from rearrange.check import CheckReport, check_plan
-from rearrange.deadline import Deadline, DeadlineExceeded
+from rearrange.deadline import Deadline, DeadlineExceeded, MemoryCapExceeded, memory_cap
 from rearrange.generation import sample_buffers
+from rearrange.geometry.normalize import Normalization
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
-from rearrange.planners.base import PlannerResult, Status, get_planner
+from rearrange.planners import get_planner
+from rearrange.planners.base import PlannerResult, Status, require_supported
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 from rearrange.search.buffers import default_buffer_count
@@ -62,6 +67,15 @@ def _sampled_buffers(
     if count <= 0:
         return None
     return sample_buffers(instance, int(count), rng)
+
+
+def _capped(result: PlannerResult, message: str) -> PlannerResult:
+    """A run the memory cap ended: ``timeout`` with the best plan so far, else ``error``."""
+    if result.status == Status.SOLVED:
+        return result  # finished before the cap bit
+    if result.moves and result.status == Status.TIMEOUT:
+        return PlannerResult(Status.TIMEOUT, result.moves, result.stats, message, result.problem)
+    return PlannerResult(Status.ERROR, stats=result.stats, message=message)
 
 
 def solve(
@@ -107,12 +121,23 @@ def solve_outcome(
         Unknown planner name (the message lists the known ones).
     rearrange.planners.base.PlannerOptionError
         A parameter the planner does not have, or of the wrong type.
+    rearrange.instance.MixedRadiiError
+        Discs of different sizes for a planner that handles one radius only.
+    rearrange.instance.InstanceError
+        Coordinates that doubles cannot hold to the geometry's tolerances (the message says
+        which; see :mod:`rearrange.geometry.normalize`).
+
+    Everything between the instance and the checker runs in the normalised frame (corner at
+    the origin, radius 1); the polylines are mapped back before the exact check.
     """
     t_start = time.perf_counter()
     deadline = Deadline.after(time_limit)
     cls = get_planner(planner)
+    require_supported(instance, cls.capabilities, planner)
     params = dict(params or {})
     algo = cls(**params)
+    norm = Normalization.of(instance)
+    work = norm.instance
     rng = np.random.default_rng(seed)
     stats: dict[str, Any] = {"seed": seed, "params": {**cls.parameters(), **params}}
     if time_limit is not None:
@@ -123,31 +148,42 @@ def solve_outcome(
     report: CheckReport | None = None
     result: PlannerResult
     try:
+<<<<<<< HEAD
         caps = cls.capabilities
         sample = not caps.monotone_only and caps.candidate_buffers
         extra = _sampled_buffers(instance, n_buffers, rng) if sample else None
         problem = Problem(instance, extra)
+=======
+        extra = None if cls.capabilities.monotone_only else _sampled_buffers(work, n_buffers, rng)
+        problem = Problem(work, extra)
+>>>>>>> main
         stats["n_buffers"] = problem.n_poses - 2 * problem.n
-        t0 = time.perf_counter()
-        try:
-            graph = problem.graph(deadline)
-        finally:
-            graph_seconds = time.perf_counter() - t0
-        stats["faces"] = graph.n_faces
-        stats["poses"] = graph.n_poses
-        t0 = time.perf_counter()
-        try:
-            result = algo.plan(problem, deadline, rng)
-        except DeadlineExceeded:
-            result = PlannerResult(Status.TIMEOUT, message="time limit reached")
-        except Exception as err:  # a planner bug must not take the caller down
-            result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
-        finally:
-            planning_seconds = time.perf_counter() - t0
+        # the planner's memory cap covers the graph and the planning (every deadline polled)
+        with memory_cap(algo.common.max_memory_mib) as guard:
+            t0 = time.perf_counter()
+            try:
+                graph = problem.graph(deadline)
+            finally:
+                graph_seconds = time.perf_counter() - t0
+            stats["faces"] = graph.n_faces
+            stats["poses"] = graph.n_poses
+            t0 = time.perf_counter()
+            try:
+                result = algo.plan(problem, deadline, rng)
+            except DeadlineExceeded as err:
+                result = PlannerResult(Status.TIMEOUT, message=str(err) or "time limit reached")
+            except Exception as err:  # a planner bug must not take the caller down
+                result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+            finally:
+                planning_seconds = time.perf_counter() - t0
+        if guard is not None and guard.reached:
+            result = _capped(result, guard.message())
         if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
             t0 = time.perf_counter()
             try:
-                plan_moves = realize_moves(result.problem or problem, result.moves, deadline)
+                realized = result.problem or problem
+                plan_moves = realize_moves(realized, result.moves, deadline)
+                plan_moves = norm.moves_back(plan_moves, realized.poses)
             except DeadlineExceeded:
                 plan_moves = []
                 result = PlannerResult(
@@ -162,6 +198,8 @@ def solve_outcome(
                 )
             finally:
                 path_seconds = time.perf_counter() - t0
+    except MemoryCapExceeded as err:
+        result = PlannerResult(Status.ERROR, message=f"{err} building the graph")
     except DeadlineExceeded:
         result = PlannerResult(Status.TIMEOUT, message="time limit reached building the graph")
     except Exception as err:

@@ -17,7 +17,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from rearrange.instance import (
-    INSTANCE_FORMAT,
+    INSTANCE_FORMATS,
     Instance,
     InstanceError,
     Point,
@@ -26,6 +26,7 @@ from rearrange.instance import (
     format_validation_error,
     parse_instance,
     read_text,
+    write_text_atomic,
 )
 
 PLAN_FORMAT = "rearrangement-plan/1"
@@ -66,7 +67,7 @@ class PlanMove(BaseModel):
             raise ValueError(
                 f"path has {len(v)} point(s): it needs the current centre and the new centre"
             )
-        return [_finite_point(list(p), f"path[{i}]") for i, p in enumerate(v)]
+        return [_finite_point(p, f"path[{i}]") for i, p in enumerate(v)]
 
     def points(self) -> np.ndarray:
         """The path as an array ``(m, 2)``."""
@@ -141,7 +142,8 @@ class Plan(BaseModel):
         return json.dumps(self.to_json_dict(), indent=2, allow_nan=False)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.dumps() + "\n")
+        """Write the plan file (atomically; :class:`OutputError` if it cannot)."""
+        write_text_atomic(path, self.dumps() + "\n")
 
 
 def _jsonable(value: Any) -> Any:
@@ -165,8 +167,8 @@ def parse_plan(data: Any) -> Plan:
         raise PlanError(f"a plan must be a JSON object, got {type(data).__name__}")
     if "format" not in data:
         raise PlanError(f"missing field 'format' (expected {PLAN_FORMAT!r})")
-    if data["format"] == INSTANCE_FORMAT:
-        raise PlanError(f"this is an instance ({INSTANCE_FORMAT!r}), not a plan ({PLAN_FORMAT!r})")
+    if data["format"] in INSTANCE_FORMATS:
+        raise PlanError(f"this is an instance ({data['format']!r}), not a plan ({PLAN_FORMAT!r})")
     if data.get("format") == PLAN_FORMAT and isinstance(data.get("instance"), dict):
         try:  # the same checks (and messages) as an instance file, done once
             data = {**data, "instance": parse_instance(data["instance"])}

@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rearrange.deadline import Deadline
-from rearrange.instance import Instance
+from rearrange.instance import Instance, MixedRadiiError
 
 if TYPE_CHECKING:
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,13 @@ class Problem:
     def graph(self, deadline: Deadline | None = None) -> RegionGraph:
         """The region graph over every pose, built once (polling ``deadline`` while building)."""
         if self._graph is None:
-            from rearrange.geometry.arrangement import RegionGraph
+            from rearrange.geometry.region_graph import RegionGraph
+
+            if self.instance.radius is None:
+                raise MixedRadiiError(
+                    "region graphs of discs of different sizes are not built yet: "
+                    "give every disc one radius"
+                )
 
             self._graph = RegionGraph.build(
                 self.instance.free_space, self.poses, self.instance.radius, deadline=deadline

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from itertools import combinations
 
 import numpy as np
 import pytest
@@ -11,8 +12,8 @@ import pytest
 from rearrange import LowerBound, lower_bound
 from rearrange.generation import generate_instance
 from rearrange.instance import Instance
-from rearrange.planners.run import solve
-from rearrange.search.lower_bound import dependency_graph
+from rearrange.pipeline import solve_outcome
+from rearrange.search.lower_bound import dependency_graph, feedback_vertex_set
 
 #: A time cap no test machine reaches on these small graphs (the solver needs milliseconds):
 #: where a test asserts ``exact``, a loaded machine must not make it fail.
@@ -128,7 +129,7 @@ def test_hand_cases_equal_the_optimum(instance: Instance, optimum: int) -> None:
     assert lb.value == optimum and lb.exact
     assert lb.value == lb.moved + lb.feedback and lb.moved == instance.n
     assert len(lb.feedback_set) == lb.feedback and is_feedback_set(instance, lb.feedback_set)
-    best = solve(instance, planner="brute_force", time_limit=20, seed=0)
+    best = solve_outcome(instance, planner="brute_force", time_limit=20, seed=0)
     assert best.plan.status == "solved" and best.report.transfers == optimum
 
 
@@ -171,7 +172,7 @@ def test_never_exceeds_the_brute_force_optimum(n: int, density: float, seed: int
     inst = generate_instance(n, density, seed=seed)
     lb = lower_bound(inst, time_limit=GENEROUS)
     assert lb.exact and is_feedback_set(inst, lb.feedback_set)
-    best = solve(inst, planner="brute_force", time_limit=20, seed=seed)
+    best = solve_outcome(inst, planner="brute_force", time_limit=20, seed=seed)
     if best.plan.status == "solved":  # optimal with <= 2 buffer visits: >= the true optimum
         assert best.report.solved and lb.value <= best.report.transfers
     else:
@@ -193,7 +194,7 @@ def test_without_solver_time_the_greedy_bound_is_reported_as_not_exact() -> None
     quick = lower_bound(inst, time_limit=0)
     assert not quick.exact and (quick.value, quick.feedback) == (16, 4)  # one cycle each
     assert len(quick.feedback_set) == 8 and is_feedback_set(inst, quick.feedback_set)
-    plan = solve(inst, planner="clearing", time_limit=60, seed=0)
+    plan = solve_outcome(inst, planner="clearing", time_limit=60, seed=0)
     assert plan.plan.status == "solved" and plan.report.solved
     assert quick.value <= lower_bound(inst, time_limit=GENEROUS).value <= plan.report.transfers
 
@@ -231,10 +232,60 @@ def test_result_is_a_frozen_record_with_a_json_view() -> None:
     with pytest.raises(AttributeError):
         lb.value = 0  # type: ignore[misc]
     d = lb.as_dict()
-    assert d["value"] == 3 and d["feedback_set"] == [0] and d["exact"] is True
+    assert d["value"] == 3 and len(d["feedback_set"]) == 1 and d["exact"] is True
 
 
 @pytest.mark.parametrize("bad", [-1.0, math.inf, math.nan, "2"])
 def test_bad_time_limit_is_refused(bad) -> None:
     with pytest.raises(ValueError, match="time_limit"):
         lower_bound(open_swap(), time_limit=bad)
+
+
+# ------------------------------------------------------- the feedback vertex set alone
+def acyclic_without(nodes: list[int], edges: list[tuple[int, int]], removed) -> bool:
+    alive = set(nodes) - set(removed)
+    kept = [(i, j) for i, j in edges if i in alive and j in alive]
+    indeg = {v: sum(j == v for _, j in kept) for v in alive}
+    ready = [v for v, d in indeg.items() if d == 0]
+    seen = 0
+    while ready:
+        u = ready.pop()
+        seen += 1
+        for i, j in kept:
+            if i == u:
+                indeg[j] -= 1
+                if indeg[j] == 0:
+                    ready.append(j)
+    return seen == len(alive)
+
+
+def brute_force_fvs(nodes: list[int], edges: list[tuple[int, int]]) -> int:
+    for size in range(len(nodes) + 1):
+        if any(acyclic_without(nodes, edges, s) for s in combinations(nodes, size)):
+            return size
+    raise AssertionError("removing every vertex leaves no cycle")
+
+
+def random_digraphs(count: int = 120) -> list[tuple[list[int], list[tuple[int, int]]]]:
+    rng = np.random.default_rng(12)
+    graphs = []
+    for _ in range(count):
+        n = int(rng.integers(1, 10))
+        p = float(rng.choice([0.15, 0.3, 0.5, 0.7]))
+        nodes = sorted(int(v) for v in rng.choice(40, size=n, replace=False))  # not 0..n-1
+        edges = [(i, j) for i in nodes for j in nodes if rng.random() < (p / 4 if i == j else p)]
+        graphs.append((nodes, edges))
+    return graphs
+
+
+def test_feedback_vertex_set_is_the_minimum_on_random_digraphs() -> None:
+    solver_needed = 0
+    for nodes, edges in random_digraphs():
+        optimum = brute_force_fvs(nodes, edges)
+        lower, found = feedback_vertex_set(nodes, edges, time_limit=GENEROUS)
+        assert (lower, len(found)) == (optimum, optimum), (nodes, edges)
+        assert acyclic_without(nodes, edges, found)
+        quick_lower, quick = feedback_vertex_set(nodes, edges, time_limit=0)
+        assert quick_lower <= optimum <= len(quick) and acyclic_without(nodes, edges, quick)
+        solver_needed += quick_lower < len(quick)
+    assert solver_needed >= 10  # the greedy bounds alone do not settle these: CP-SAT does

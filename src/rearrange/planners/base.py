@@ -17,10 +17,20 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from rearrange.instance import MixedRadiiError
 from rearrange.problem import Move
+from rearrange.search.options import (
+    OptionError,
+    build_options,
+    is_validated,
+    meanings,
+    option,
+    options,
+)
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
+    from rearrange.instance import Instance
     from rearrange.problem import Problem
 
 
@@ -54,27 +64,58 @@ class Capabilities:
     complete: bool
     optimal: bool
     notes: str = ""
+<<<<<<< HEAD
     #: whether the planner uses candidate buffers sampled before the search (the pipeline
     #: samples none for planners that choose their buffers during the search)
     candidate_buffers: bool = True
     #: whether ``infeasible`` from this planner is a claim about the instance (``False``: it
     #: never says ``infeasible`` and keeps trying until the deadline)
     reports_infeasible: bool = True
+=======
+    #: Whether the planner handles discs of different sizes (format rearrangement-instance/2).
+    mixed_radii: bool = False
+>>>>>>> main
 
 
-@dataclass
+def require_supported(instance: Instance, capabilities: Capabilities, planner: str) -> None:
+    """Raise :class:`MixedRadiiError` if ``planner`` cannot take ``instance``'s discs.
+
+    Region graphs are built for one radius so far, so every planner refuses an instance whose
+    discs differ in size; an instance with equal ``radii`` is a uniform one and is accepted.
+    """
+    if instance.radius is None and not capabilities.mixed_radii:
+        raise MixedRadiiError(
+            f"planner {planner!r} does not support discs of different sizes yet (radii "
+            f"{min(instance.radii):g} to {max(instance.radii):g}); give every disc one radius"
+        )
+
+
+@options
 class NoOptions:
-    """A planner without parameters."""
+    """A planner without parameters of its own."""
 
 
-class PlannerOptionError(ValueError):
-    """A planner was given a parameter it does not have, or a value of the wrong type."""
+@options
+class CommonOptions:
+    """Parameters every planner takes, whatever its own ``Options``."""
+
+    max_memory_mib: int = option(
+        4096, "resident memory (MiB) of the process at which the run ends (0: no cap)", ge=0
+    )
+
+
+#: A parameter a planner does not have, or a value of the wrong type or out of range.
+PlannerOptionError = OptionError
 
 
 class Planner(ABC):
     """Base class of every planner: declare ``name``, ``summary``, ``capabilities``, ``Options``.
 
-    ``Options`` is a dataclass whose fields are the planner's parameters with their defaults.
+    ``Options`` is a class declared with :func:`~rearrange.search.options.options` whose fields
+    are the planner's parameters with their defaults, meanings and ranges; constructing the
+    planner validates them (:class:`PlannerOptionError`, one line).  A plain dataclass is still
+    accepted (its numbers must be >= 0, its booleans booleans).  Every planner also takes the
+    :class:`CommonOptions` (``self.common``).
     """
 
     name: ClassVar[str]
@@ -83,33 +124,32 @@ class Planner(ABC):
     Options: ClassVar[type] = NoOptions
 
     def __init__(self, **params: Any) -> None:
-        known = {f.name: f for f in dataclasses.fields(self.Options)}
-        for key, value in params.items():
+        known = self.parameters()
+        for key in params:
             if key not in known:
                 names = ", ".join(sorted(known)) or "none"
                 raise PlannerOptionError(
                     f"planner {self.name!r} has no parameter {key!r} (parameters: {names})"
                 )
-            default = getattr(self.Options(), key)
-            if isinstance(default, bool) and not isinstance(value, bool):
-                raise PlannerOptionError(f"{self.name}.{key} must be true or false, got {value!r}")
-            if (
-                isinstance(default, int | float)
-                and not isinstance(default, bool)
-                and (isinstance(value, bool) or not isinstance(value, int | float))
-            ):
-                raise PlannerOptionError(f"{self.name}.{key} must be a number, got {value!r}")
-            if type(default) is int and not isinstance(value, int):
-                raise PlannerOptionError(f"{self.name}.{key} must be an integer, got {value!r}")
-            if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
-                # every count, weight, share and time of our planners is non-negative
-                raise PlannerOptionError(f"{self.name}.{key} must be >= 0, got {value!r}")
-        self.options = self.Options(**params)
+        common_names = {f.name for f in dataclasses.fields(CommonOptions)}
+        common = {k: v for k, v in params.items() if k in common_names}
+        own = {k: v for k, v in params.items() if k not in common_names}
+        self.common: CommonOptions = build_options(CommonOptions, self.name, common)
+        if is_validated(self.Options):
+            self.options = build_options(self.Options, self.name, own)
+        else:
+            _check_plain(self.name, self.Options, own)
+            self.options = self.Options(**own)
 
     @classmethod
     def parameters(cls) -> dict[str, Any]:
-        """The planner's parameters and their defaults."""
-        return dataclasses.asdict(cls.Options())
+        """The planner's parameters and their defaults (its own, then the common ones)."""
+        return dataclasses.asdict(cls.Options()) | dataclasses.asdict(CommonOptions())
+
+    @classmethod
+    def parameter_meanings(cls) -> dict[str, str]:
+        """Each parameter's one-line meaning (empty for a plain dataclass's fields)."""
+        return meanings(cls.Options) | meanings(CommonOptions)
 
     @abstractmethod
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
@@ -127,19 +167,21 @@ def register(cls: type[Planner]) -> type[Planner]:
     return cls
 
 
-def planner_names() -> list[str]:
-    """Registered planner names, in registration order."""
-    from rearrange import planners  # noqa: F401  (importing the package registers them all)
-
-    return list(_REGISTRY)
-
-
-def get_planner(name: str) -> type[Planner]:
-    """The planner class registered as ``name``; ``KeyError`` with the known names if absent."""
-    from rearrange import planners  # noqa: F401
-
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        known = ", ".join(_REGISTRY)
-        raise KeyError(f"unknown planner {name!r} (known: {known})") from None
+def _check_plain(owner: str, cls: type, params: dict[str, Any]) -> None:
+    """The checks of a plain-dataclass ``Options``: types of the defaults, numbers >= 0."""
+    defaults = cls()
+    for key, value in params.items():
+        default = getattr(defaults, key)
+        if isinstance(default, bool) and not isinstance(value, bool):
+            raise PlannerOptionError(f"{owner}.{key} must be true or false, got {value!r}")
+        if (
+            isinstance(default, int | float)
+            and not isinstance(default, bool)
+            and (isinstance(value, bool) or not isinstance(value, int | float))
+        ):
+            raise PlannerOptionError(f"{owner}.{key} must be a number, got {value!r}")
+        if type(default) is int and not isinstance(value, int):
+            raise PlannerOptionError(f"{owner}.{key} must be an integer, got {value!r}")
+        if isinstance(default, int | float) and not isinstance(default, bool) and value < 0:
+            # every count, weight, share and time of our planners is non-negative
+            raise PlannerOptionError(f"{owner}.{key} must be >= 0, got {value!r}")

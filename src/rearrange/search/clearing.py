@@ -58,7 +58,7 @@ import shapely
 
 from rearrange.bits import bits
 from rearrange.deadline import Deadline
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dfs_dp import MonotoneSearch
 from rearrange.search.parking import (
     ParkedPlan,

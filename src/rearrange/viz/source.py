@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Protocol
 
-from rearrange.instance import INSTANCE_FORMAT, Instance, InstanceError, parse_instance
+from rearrange.instance import (
+    INSTANCE_FORMAT,
+    INSTANCE_FORMATS,
+    Instance,
+    InstanceError,
+    decode_json,
+    parse_instance,
+    read_text,
+)
 from rearrange.plan import PLAN_FORMAT, parse_plan
 
 
@@ -31,7 +38,7 @@ def parse_source(data: Any) -> Instance | PlanLike:
     if not isinstance(data, dict):
         raise InstanceError("expected a JSON object with a 'format' field")
     fmt = data.get("format")
-    if fmt == INSTANCE_FORMAT:
+    if fmt in INSTANCE_FORMATS:
         return parse_instance(data)
     if fmt == PLAN_FORMAT:
         return parse_plan(data)
@@ -45,14 +52,7 @@ def parse_source(data: Any) -> Instance | PlanLike:
 def load_source(path: str | Path) -> Instance | PlanLike:
     """Read an instance or plan file; raise :class:`InstanceError` naming the problem."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as err:
-        raise InstanceError(f"cannot read {p}: {err.strerror or err}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise InstanceError(f"{p} is not valid JSON: {err}") from None
+    data = decode_json(read_text(p), str(p))
     try:
         return parse_source(data)
     except InstanceError as err:

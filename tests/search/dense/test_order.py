@@ -6,7 +6,7 @@ import numpy as np
 from cases import chain, ring
 
 from rearrange.deadline import Deadline
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dense.order import arrival_order, walk_dependencies
 
 

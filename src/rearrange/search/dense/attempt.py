@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dense.spots import SpotMaker
 from rearrange.search.parking import Place, Step
 from rearrange.search.walks import min_constraint_walk

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
-from rearrange.geometry.arrangement import RegionGraph
+from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dense.attempt import Attempt
 from rearrange.search.dense.order import Dependencies, arrival_order, walk_dependencies
 from rearrange.search.lower_bound import lower_bound

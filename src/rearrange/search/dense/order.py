@@ -36,7 +36,7 @@ from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 __all__ = ["Dependencies", "arrival_order", "walk_dependencies"]
 

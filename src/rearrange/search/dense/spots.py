@@ -20,7 +20,7 @@ from rearrange.search.parking import deep_point
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
-    from rearrange.geometry.arrangement import RegionGraph
+    from rearrange.geometry.region_graph import RegionGraph
 
 __all__ = ["SpotMaker"]
 
