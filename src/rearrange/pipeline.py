@@ -148,15 +148,10 @@ def solve_outcome(
     report: CheckReport | None = None
     result: PlannerResult
     try:
-<<<<<<< HEAD
         caps = cls.capabilities
         sample = not caps.monotone_only and caps.candidate_buffers
-        extra = _sampled_buffers(instance, n_buffers, rng) if sample else None
-        problem = Problem(instance, extra)
-=======
-        extra = None if cls.capabilities.monotone_only else _sampled_buffers(work, n_buffers, rng)
+        extra = _sampled_buffers(work, n_buffers, rng) if sample else None
         problem = Problem(work, extra)
->>>>>>> main
         stats["n_buffers"] = problem.n_poses - 2 * problem.n
         # the planner's memory cap covers the graph and the planning (every deadline polled)
         with memory_cap(algo.common.max_memory_mib) as guard:

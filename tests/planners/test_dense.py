@@ -8,7 +8,8 @@ import pytest
 
 from rearrange.generation import generate_instance
 from rearrange.pipeline import solve_outcome
-from rearrange.planners.base import PlannerOptionError, get_planner
+from rearrange.planners import get_planner
+from rearrange.planners.base import PlannerOptionError
 
 
 @pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.3, 0), (12, 0.3, 1), (12, 0.35, 0)])

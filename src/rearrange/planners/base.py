@@ -64,17 +64,14 @@ class Capabilities:
     complete: bool
     optimal: bool
     notes: str = ""
-<<<<<<< HEAD
+    #: Whether the planner handles discs of different sizes (format rearrangement-instance/2).
+    mixed_radii: bool = False
     #: whether the planner uses candidate buffers sampled before the search (the pipeline
     #: samples none for planners that choose their buffers during the search)
     candidate_buffers: bool = True
     #: whether ``infeasible`` from this planner is a claim about the instance (``False``: it
     #: never says ``infeasible`` and keeps trying until the deadline)
     reports_infeasible: bool = True
-=======
-    #: Whether the planner handles discs of different sizes (format rearrangement-instance/2).
-    mixed_radii: bool = False
->>>>>>> main
 
 
 def require_supported(instance: Instance, capabilities: Capabilities, planner: str) -> None:

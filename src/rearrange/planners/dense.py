@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 from rearrange.planners.base import (
     Capabilities,
     Planner,
-    PlannerOptionError,
     PlannerResult,
     Status,
     register,
@@ -45,12 +44,6 @@ class DensePlanner(Planner):
         reports_infeasible=False,
     )
     Options = DenseOptions
-
-    def __init__(self, **params) -> None:
-        try:
-            super().__init__(**params)
-        except ValueError as err:
-            raise PlannerOptionError(str(err)) from None
 
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         found = dense_plan(problem.instance, deadline, rng, self.options)

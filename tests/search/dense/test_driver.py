@@ -37,5 +37,5 @@ def test_reverse_steps_undo_in_reverse_order():
     "bad", [{"attempts": -1}, {"noise": -0.5}, {"optimize": 1}, {"steps_per_n": 0}]
 )
 def test_bad_options_are_refused(bad):
-    with pytest.raises(ValueError, match="dense"):
+    with pytest.raises(ValueError):
         DenseOptions(**bad)

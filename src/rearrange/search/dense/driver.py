@@ -27,6 +27,7 @@ from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dense.attempt import Attempt
 from rearrange.search.dense.order import Dependencies, arrival_order, walk_dependencies
 from rearrange.search.lower_bound import lower_bound
+from rearrange.search.options import option, options
 from rearrange.search.parking import (
     ParkedPlan,
     reverse_steps,
@@ -42,56 +43,23 @@ if TYPE_CHECKING:
 __all__ = ["DenseOptions", "dense_plan"]
 
 
-@dataclass(frozen=True)
+@options
 class DenseOptions:
-    """Parameters of the dense search (and of the ``dense`` planner).
+    """Parameters of the dense search (and of the ``dense`` planner), validated when made."""
 
-    Attributes
-    ----------
-    attempts
-        Attempts after the first plan before returning the best (without ``optimize``).
-    optimize
-        Keep making attempts until the deadline, returning the best plan.
-    backward
-        Alternate forward attempts with backward ones (planned from the goals).
-    order_seconds
-        CP-SAT's time for the arrival order of each direction.
-    spots
-        Spot candidates per turn (0: ``max(24, n)``).
-    steps_per_n
-        An attempt gives up after this many moves per disc.
-    noise
-        Random noise added to the spot scores of the attempts after the first two.
-    shorten
-        Merge detours of every plan (:mod:`rearrange.search.shorten`).
-    reserve
-        Seconds per disc kept for path realization and the checker (with a time limit).
-    """
-
-    attempts: int = 2
-    optimize: bool = False
-    backward: bool = True
-    order_seconds: float = 1.0
-    spots: int = 0
-    steps_per_n: int = 6
-    noise: float = 0.5
-    shorten: bool = True
-    reserve: float = 0.12
-
-    def __post_init__(self) -> None:
-        for name in ("attempts", "spots", "steps_per_n"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"dense.{name} must be an integer >= 0, got {value!r}")
-        for name in ("order_seconds", "noise", "reserve"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-                raise ValueError(f"dense.{name} must be a number >= 0, got {value!r}")
-        for name in ("optimize", "backward", "shorten"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"dense.{name} must be true or false")
-        if self.steps_per_n < 1:
-            raise ValueError("dense.steps_per_n must be >= 1")
+    attempts: int = option(2, "attempts after the first plan before returning the best", ge=0)
+    optimize: bool = option(False, "keep making attempts until the deadline, keep the best")
+    backward: bool = option(True, "alternate forward attempts with backward ones (from goals)")
+    order_seconds: float = option(
+        1.0, "CP-SAT's deterministic time for each direction's arrival order", ge=0, le=600
+    )
+    spots: int = option(0, "spot candidates per turn (0: max(24, n))", ge=0, le=10_000)
+    steps_per_n: int = option(6, "an attempt gives up after this many moves per disc", ge=1)
+    noise: float = option(0.5, "noise on spot scores and order of the later attempts", ge=0)
+    shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
+    reserve: float = option(
+        0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
+    )
 
 
 def swapped(instance: Instance) -> Instance:
