@@ -62,8 +62,8 @@ def test_unknown_planner_and_bad_parameters_are_refused() -> None:
         solve_outcome(inst, planner="clearing", params={"attempts": -1})
     with pytest.raises(PlannerOptionError, match=r"clearing\.spots must be an integer"):
         solve_outcome(inst, planner="clearing", params={"spots": 2.5})
-    with pytest.raises(PlannerOptionError, match=r"informed\.clearing_share must be >= 0"):
-        solve_outcome(inst, planner="informed", params={"clearing_share": -0.5})
+    with pytest.raises(PlannerOptionError, match=r"informed\.handover_share must be >= 0"):
+        solve_outcome(inst, planner="informed", params={"handover_share": -0.5})
 
 
 def test_planner_exception_becomes_status_error(monkeypatch: pytest.MonkeyPatch) -> None:

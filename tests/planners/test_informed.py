@@ -228,7 +228,8 @@ def test_dense_instances_are_handed_over_to_clearing_and_solved():
     clearing planner takes over, and its plan goes through the checker like any other.
     The budget counts local searches, so the same seed gives the same plan."""
     inst = generate_instance(20, 0.3, seed=1)
-    params = {"clearing_after": 200}
+    params = {"handover_after": 200}
+    params["handover"] = "clearing"
     out = solve_outcome(inst, planner="informed", params=params, time_limit=40, seed=0)
     assert out.plan.status == "solved", out.plan.stats.get("message")
     assert out.plan.stats["handed_over"] == "clearing"
@@ -237,6 +238,24 @@ def test_dense_instances_are_handed_over_to_clearing_and_solved():
     again = solve_outcome(inst, planner="informed", params=params, time_limit=40, seed=0)
     assert [m.model_dump() for m in again.plan.moves] == [m.model_dump() for m in out.plan.moves]
     off = solve_outcome(
-        inst, planner="informed", params={"clearing_after": 0}, time_limit=2, seed=0
+        inst, planner="informed", params={"handover_after": 0}, time_limit=2, seed=0
     )
     assert "handed_over" not in off.plan.stats
+
+
+def test_dense_instances_are_handed_over_to_dense_at_once_when_three_must_park():
+    """When the greedy lower bound proves three discs must park, the sampled buffers will not
+    do: the dense planner takes over before any local search, and never says infeasible."""
+    from rearrange.search.lower_bound import lower_bound
+
+    inst = next(
+        i
+        for i in (generate_instance(16, 0.35, seed=s) for s in range(20))
+        if lower_bound(i, time_limit=0).feedback >= 3
+    )
+    out = solve_outcome(inst, planner="informed", time_limit=40, seed=0)
+    assert out.plan.stats["handed_over"] == "dense"
+    assert "searches" not in out.plan.stats
+    assert out.plan.status in ("solved", "timeout")
+    if out.plan.status == "solved":
+        assert out.report.valid and out.report.solved

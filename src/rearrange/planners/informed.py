@@ -10,13 +10,15 @@ with the best plan so far attached.
 Dense instances
 ---------------
 When the candidate buffers do not suffice (at density 0.3 most discs cannot move at the start
-and few sampled buffers are where a disc must make room), the search hands over to
-:mod:`~rearrange.planners.clearing`, which chooses parking spots anywhere in free space as it
-goes: after ``clearing_after`` local searches without a plan, a work budget that gives the
-same answer on any machine; or, when the time limit is short, after ``clearing_share`` of it
-but at most ``clearing_cap`` seconds; or when the super nodes are exhausted.  Its plans use
-many more buffers, so the informed search keeps the first share (the times this leaves each
-kind of instance are in ``benchmarks/results/notes.md``).
+and few sampled buffers are where a disc must make room), the search hands over to the
+``handover`` planner's engine: :mod:`~rearrange.search.dense` (the default; ``clearing`` or
+``off`` on request), which chooses parking spots anywhere in free space as it goes.  It hands
+over at once when the greedy lower bound proves that ``handover_feedback`` (3) or more discs
+must park (the paper's 1- and 2-buffer instances never do); otherwise after
+``handover_after`` local searches without a plan, a work budget that gives the same answer on
+any machine; or, when the time limit is short, after ``handover_share`` of it but at most
+``handover_cap`` seconds; or when the super nodes are exhausted.  The hand-over never claims
+``infeasible``: without a plan it reports ``timeout``.
 
 References
 ----------
@@ -34,8 +36,10 @@ import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
-from rearrange.planners.clearing import clearing_plan
+from rearrange.search import clearing as clearing_engine
+from rearrange.search.dense import dense_plan
 from rearrange.search.informed import SuperNodeSearch
+from rearrange.search.lower_bound import lower_bound
 from rearrange.search.options import option, options
 from rearrange.search.routed import RoutedSearch
 
@@ -62,13 +66,19 @@ class InformedOptions:
     )
     max_super_nodes: int = option(100_000, "most super nodes kept", ge=1, le=10_000_000)
     pruning: bool = option(True, "apply DFS_DP's pruning rules in the local searches")
-    clearing_after: int = option(
-        8000, "local searches without a plan before clearing takes over (0: never)", ge=0
+    handover: Literal["dense", "clearing", "off"] = option(
+        "dense", "the planner taking over where the informed search runs out"
     )
-    clearing_share: float = option(
+    handover_after: int = option(
+        8000, "local searches without a plan before the hand-over (0: never)", ge=0
+    )
+    handover_share: float = option(
         0.4, "... or this share of the time limit, whichever comes first", ge=0, le=1
     )
-    clearing_cap: float = option(10.0, "... but at most this many seconds", ge=0)
+    handover_cap: float = option(10.0, "... but at most this many seconds", ge=0)
+    handover_feedback: int = option(
+        3, "hand over at once when the lower bound proves this many discs must park", ge=1
+    )
 
 
 @register
@@ -89,7 +99,15 @@ class Informed(Planner):
     def plan(self, problem: Problem, deadline: Deadline, rng: np.random.Generator) -> PlannerResult:
         opts: InformedOptions = self.options
         # drawn first, so the hand-over's plan does not depend on how far the search got
-        clearing_rng = rng.spawn(1)[0]
+        handover_rng = rng.spawn(1)[0]
+        hand_over = opts.handover != "off" and opts.handover_after > 0
+        if hand_over:
+            # the greedy bound (no solver): when it proves that many discs must park, the
+            # sampled buffers will not do and the dense planner starts at once
+            bound = lower_bound(problem.instance, time_limit=0)
+            if bound.feedback >= opts.handover_feedback:
+                stats = {"lower_bound_feedback": bound.feedback}
+                return self._hand_over(problem, deadline, handover_rng, stats)
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
@@ -100,11 +118,11 @@ class Informed(Planner):
             inner = Deadline(
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
-            if opts.clearing_after > 0:
-                wait = min(opts.clearing_share * deadline.remaining(), opts.clearing_cap)
+            if hand_over:
+                wait = min(opts.handover_share * deadline.remaining(), opts.handover_cap)
                 inner = Deadline(min(inner.at, time.perf_counter() + wait), deadline.started)
-        if opts.clearing_after > 0:
-            search.max_searches = opts.clearing_after
+        if hand_over:
+            search.max_searches = opts.handover_after
         timed_out = False
         try:
             exhausted = engine.run(inner)
@@ -117,17 +135,9 @@ class Informed(Planner):
             "dive_tree_nodes": len(engine.grower.tree) if hasattr(engine, "grower") else 0,
             "exhausted": exhausted,
         }
-        if engine.best is None and opts.clearing_after > 0 and not deadline.expired():
+        if engine.best is None and hand_over and not deadline.expired():
             del engine, search  # their caches are not needed any more
-            t0 = time.perf_counter()
-            res = clearing_plan(problem.instance, deadline, clearing_rng)
-            res.stats = {
-                **stats,
-                **res.stats,
-                "handed_over": "clearing",
-                "clearing_seconds": time.perf_counter() - t0,
-            }
-            return res
+            return self._hand_over(problem, deadline, handover_rng, stats)
         if engine.best is None:
             if timed_out:
                 return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
@@ -138,3 +148,23 @@ class Informed(Planner):
             )
         status = Status.TIMEOUT if timed_out else Status.SOLVED
         return PlannerResult(status, moves=engine.best, stats=stats)
+
+    def _hand_over(
+        self, problem: Problem, deadline: Deadline, rng: np.random.Generator, stats: dict
+    ) -> PlannerResult:
+        """Run the hand-over planner (``dense`` or ``clearing``) for the rest of the time."""
+        opts: InformedOptions = self.options
+        t0 = time.perf_counter()
+        if opts.handover == "dense":
+            found = dense_plan(problem.instance, deadline, rng)
+        else:
+            found = clearing_engine.clearing_plan(problem.instance, deadline, rng)
+        stats = {
+            **stats,
+            **found.stats,
+            "handed_over": opts.handover,
+            "handover_seconds": time.perf_counter() - t0,
+        }
+        if found.moves is None:  # neither search proves anything
+            return PlannerResult(Status.TIMEOUT, stats=stats, message=found.message)
+        return PlannerResult(Status.SOLVED, found.moves, stats=stats, problem=found.problem)
