@@ -6,6 +6,7 @@ import time
 
 import pytest
 
+import rearrange
 from rearrange import examples, pipeline
 from rearrange.generation import generate_instance
 from rearrange.pipeline import DEFAULT_PLANNER, solve_outcome
@@ -143,3 +144,44 @@ def test_no_time_limit_is_allowed() -> None:
     out = solve_outcome(examples.load("l-with-post"), planner="fmrs", time_limit=None)
     assert out.plan.status == "solved"
     assert "time_limit" not in out.plan.stats
+
+
+def test_every_plan_reports_the_lower_bound_and_its_ratio() -> None:
+    plan = rearrange.solve(examples.load("swap-and-shift"), "informed", time_limit=10)
+    assert plan.status == "solved"
+    # the swap needs 3 transfers and the third disc 1: the bound is the optimum here
+    assert plan.stats["lower_bound"] == 4 and plan.stats["lower_bound_exact"] is True
+    assert plan.stats["transfers_per_bound"] == plan.stats["transfers"] / 4
+    unsolved = rearrange.solve(examples.load("swap-and-shift"), "dfs_dp", time_limit=10)
+    assert unsolved.status == "infeasible"
+    assert unsolved.stats["lower_bound"] == 4 and "transfers_per_bound" not in unsolved.stats
+
+
+def test_the_bound_is_a_column_of_bench_rows_and_the_report() -> None:
+    import pandas as pd
+
+    from rearrange.bench.report import cell_summary, prepare
+    from rearrange.bench.rows import outcome_row
+
+    out = solve_outcome(examples.load("swap-and-shift"), "informed", time_limit=10)
+    row = outcome_row(out, 3)
+    assert row["lower_bound"] == 4 and row["transfers_per_bound"] == row["transfers"] / 4
+    rows = [
+        {
+            "planner": "p",
+            "instance_id": "i",
+            "status": "solved",
+            "time": 1.0,
+            "transfers": 6,
+            "additional_actions": 2,
+            "buffers_used": 1,
+            "time_limit": 10,
+            "graph_seconds": 0.1,
+            "nodes": 1,
+            "n_objects": 4,
+            "density": 0.3,
+            "transfers_per_bound": 1.5,
+        },
+    ]
+    df = prepare(pd.DataFrame(rows), {})
+    assert cell_summary(df)["transfers_per_bound"].iloc[0] == 1.5

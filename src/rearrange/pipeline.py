@@ -43,6 +43,7 @@ from rearrange.planners.base import PlannerResult, Status, require_supported
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 from rearrange.search.buffers import default_buffer_count
+from rearrange.search.lower_bound import lower_bound
 
 __all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve", "solve_outcome"]
 
@@ -76,6 +77,32 @@ def _capped(result: PlannerResult, message: str) -> PlannerResult:
     if result.moves and result.status == Status.TIMEOUT:
         return PlannerResult(Status.TIMEOUT, result.moves, result.stats, message, result.problem)
     return PlannerResult(Status.ERROR, stats=result.stats, message=message)
+
+
+#: Seconds the lower bound of a solved instance may take (it is exact in milliseconds on
+#: generated instances up to n = 100; past the cap it is still a proven bound, marked inexact).
+BOUND_SECONDS = 2.0
+
+
+def _bound_stats(instance: Instance, transfers: int | None) -> dict[str, Any]:
+    """``lower_bound`` (and ``transfers_per_bound`` for a solved plan) for the plan's stats.
+
+    Computed after the run, outside its deadline: a proven lower bound on the transfers of any
+    plan (:func:`rearrange.search.lower_bound.lower_bound`), so every plan says how far from
+    optimal it is at most.  Instances the bound cannot take (none so far) get no entry.
+    """
+    try:
+        bound = lower_bound(instance, time_limit=BOUND_SECONDS)
+    except Exception:  # the bound is a report, never a reason for a run to fail
+        return {}
+    out: dict[str, Any] = {
+        "lower_bound": bound.value,
+        "lower_bound_exact": bound.exact,
+        "lower_bound_seconds": bound.seconds,
+    }
+    if transfers is not None and bound.value > 0:
+        out["transfers_per_bound"] = transfers / bound.value
+    return out
 
 
 def solve(
@@ -224,6 +251,7 @@ def solve_outcome(
         transfers=len(plan_moves),
         buffers_used=report.buffers_used if report is not None and plan_moves else 0,
     )
+    stats.update(_bound_stats(instance, len(plan_moves) if status == Status.SOLVED else None))
     if result.message:
         stats["message"] = result.message
     plan = Plan(

@@ -42,7 +42,10 @@ def prepare(df: pd.DataFrame, report: dict[str, Any]) -> pd.DataFrame:
         "time_limit",
         "graph_seconds",
         "nodes",
+        "transfers_per_bound",
     ):
+        if col not in df:  # stores written before the column existed
+            df[col] = np.nan
         df[col] = pd.to_numeric(df[col], errors="coerce")
     df["n_objects"] = pd.to_numeric(df["n_objects"], errors="coerce")
     df["density"] = pd.to_numeric(df["density"], errors="coerce")
@@ -86,6 +89,7 @@ def cell_summary(df: pd.DataFrame, order: list[str] | None = None) -> pd.DataFra
                 "additional_actions": solved["additional_actions"].mean(),
                 "transfers": solved["transfers"].mean(),
                 "buffers_used": solved["buffers_used"].mean(),
+                "transfers_per_bound": solved["transfers_per_bound"].mean(),
                 "radius_min": g["radius_min"].min() if "radius_min" in g else None,
                 "radius_max": g["radius_max"].max() if "radius_max" in g else None,
             }
@@ -259,18 +263,20 @@ def markdown_summary(
     refs = [r for r in report.get("reference") or [] if r in set(summary.get("planner", []))]
     head = (
         "| planner | panel | n | runs | success | median time (s) | max time (s) "
-        "| median graph (s) | median nodes | mean additional actions | mean buffers |"
+        "| median graph (s) | median nodes | mean additional actions | mean buffers "
+        "| mean transfers / lower bound |"
     )
     head += "".join(f" time / {r} |" for r in refs)
     spread = _mixed_radii(summary)  # the radius spread column, only when discs differ
     head += " radii |" * spread
-    lines += ["", head, "|---|---|" + "---:|" * (9 + len(refs) + spread)]
+    lines += ["", head, "|---|---|" + "---:|" * (10 + len(refs) + spread)]
     ref_time = {(r.planner, r.panel, r.n_objects): r.time for r in summary.itertuples(index=False)}
     for r in summary.itertuples(index=False):
         line = (
             f"| {r.planner} | {r.panel} | {_i(r.n_objects)} | {r.runs} | {r.success_rate:.0f} % "
             f"| {_g(r.time)} | {_g(r.max_time)} | {_g(r.graph_time)} | {_n(r.nodes)} "
-            f"| {_g(r.additional_actions, 2)} | {_g(r.buffers_used, 2)} |"
+            f"| {_g(r.additional_actions, 2)} | {_g(r.buffers_used, 2)} "
+            f"| {_g(r.transfers_per_bound, 3)} |"
         )
         for ref in refs:
             base = ref_time.get((ref, r.panel, r.n_objects))

@@ -102,6 +102,8 @@ _STAT_KEYS = {
     "transfers": ("transfers",),
     "buffers_used": ("buffers_used", "buffers"),
     "faces": ("faces",),
+    "lower_bound": ("lower_bound",),
+    "transfers_per_bound": ("transfers_per_bound",),
 }
 _KNOWN_STATS = {k for keys in _STAT_KEYS.values() for k in keys} | {"seed", "params"}
 

@@ -111,8 +111,8 @@ def solve(
         plan.save(output)  # OutputError -> one line, exit 2 (cli.main)
     st = plan.stats
     line = (
-        f"{plan.status}: {st.get('transfers', 0)} transfers, {st.get('buffers_used', 0)} buffers, "
-        f"{st.get('time', 0.0):.3f} s ({name}"
+        f"{plan.status}: {st.get('transfers', 0)} transfers{_against_bound(st)}, "
+        f"{st.get('buffers_used', 0)} buffers, {st.get('time', 0.0):.3f} s ({name}"
         f", graph {st.get('graph_seconds', 0.0):.3f} s, {st.get('nodes', 0)} nodes)"
     )
     if st.get("message"):
@@ -150,3 +150,11 @@ def planners() -> None:
         if cap.notes:
             line += f"; {cap.notes}"
         emit(line)
+
+
+def _against_bound(stats: dict) -> str:
+    """`` (lower bound 30 = 1.27x)`` for a solved plan: how far from optimal it is at most."""
+    bound, ratio = stats.get("lower_bound"), stats.get("transfers_per_bound")
+    if bound is None or ratio is None:
+        return ""
+    return f" (lower bound {bound} = {ratio:.2f}x)"
