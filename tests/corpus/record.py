@@ -49,6 +49,7 @@ NON_MONOTONE = [
     ("rrt_fmrs", {}),
     ("supernode_rrt", {}),
     ("clearing", {}),
+    ("dense", {}),
 ]
 
 

@@ -135,13 +135,12 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_plugins_import_engines_never_each_other():
-    known_exceptions = {("informed", "rearrange.planners.clearing")}  # the dense hand-over
     for path in (SRC / "planners").glob("*.py"):
         if path.stem in ("__init__", "base"):
             continue
         for module in _imports(path):
             if module.startswith("rearrange.planners") and module != "rearrange.planners.base":
-                assert (path.stem, module) in known_exceptions, f"{path.name} imports {module}"
+                raise AssertionError(f"{path.name} imports {module}")
 
 
 def test_engines_never_import_plugins_and_have_no_cycle():
