@@ -25,8 +25,13 @@ import numpy as np
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.geometry.region_graph import RegionGraph
 from rearrange.search.dense.attempt import Attempt
-from rearrange.search.dense.order import Dependencies, arrival_order, walk_dependencies
-from rearrange.search.lower_bound import lower_bound
+from rearrange.search.dense.order import (
+    Dependencies,
+    arrival_order,
+    feedback_order,
+    walk_dependencies,
+)
+from rearrange.search.lower_bound import dependency_graph, lower_bound
 from rearrange.search.options import option, options
 from rearrange.search.parking import (
     ParkedPlan,
@@ -76,6 +81,8 @@ class _Direction:
     deps: Dependencies
     order: list[int]
     parked: set[int]
+    #: TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`)
+    feedback_order: list[int] = field(default_factory=list)
 
 
 @dataclass
@@ -89,7 +96,9 @@ class _Best:
     history: list[tuple[float, int]] = field(default_factory=list)
 
 
-def _direction(instance: Instance, deadline: Deadline, seconds: float) -> _Direction:
+def _direction(
+    instance: Instance, deadline: Deadline, seconds: float, feedback: set[int]
+) -> _Direction:
     n = instance.n
     graph = RegionGraph.build(
         instance.free_space, instance.poses()[: 2 * n], instance.radius, deadline=deadline
@@ -101,7 +110,9 @@ def _direction(instance: Instance, deadline: Deadline, seconds: float) -> _Direc
     x0, y0, x1, y1 = instance.free_space.bounds
     wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
     order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall)
-    return _Direction(instance, graph, deps, order, parked)
+    _, edges = dependency_graph(instance)
+    first, _ = feedback_order(deps, edges, feedback, goals, (x0, y0, x1, y1))
+    return _Direction(instance, graph, deps, order, parked, first)
 
 
 def dense_plan(
@@ -129,7 +140,8 @@ def dense_plan(
     stats["lower_bound"] = bound.value
     directions: list[_Direction] = []
     try:
-        directions.append(_direction(instance, inner, opts.order_seconds))
+        feedback = set(bound.feedback_set)  # a feedback set of the reversed graph too
+        directions.append(_direction(instance, inner, opts.order_seconds, feedback))
         stats["order_parked"] = len(directions[0].parked)
         since_plan = 0
         k = 0
@@ -140,10 +152,13 @@ def dense_plan(
             if best.moves is not None and len(best.moves) <= bound.value:
                 break
             if opts.backward and len(directions) == 1 and k == 1:  # made when first needed
-                directions.append(_direction(swapped(instance), inner, opts.order_seconds))
+                directions.append(
+                    _direction(swapped(instance), inner, opts.order_seconds, feedback)
+                )
             d = directions[k % len(directions)]
             backward = d.instance is not instance
-            noise = 0.0 if k < (2 if opts.backward else 1) else opts.noise
+            turns = 2 if opts.backward else 1
+            noise = 0.0 if k < 2 * turns else opts.noise
             attempt = Attempt(
                 d.instance,
                 d.deps,
@@ -158,7 +173,8 @@ def dense_plan(
             stats["attempts"] += 1
             if best.moves is not None:
                 since_plan += 1
-            order = d.order
+            # first TRLB's order in each direction, then CP-SAT's, then noisy alternations
+            order = d.feedback_order if (k - 1) // turns % 2 == 0 else d.order
             if noise:  # later attempts: the order locally shuffled too
                 jitter = rng.normal(0.0, 1.5 * noise, len(order))
                 order = [

@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
 
-__all__ = ["Dependencies", "arrival_order", "walk_dependencies"]
+__all__ = ["Dependencies", "arrival_order", "feedback_order", "walk_dependencies"]
 
 _CP_MODEL = "ortools.sat.python.cp_model"
 
@@ -166,6 +166,43 @@ def arrival_order(
         return hint
     order = sorted(discs, key=lambda d: solver.Value(pos[d]))
     return order, {d for d in discs if solver.Value(parked[d])}
+
+
+def feedback_order(
+    deps: Dependencies,
+    edges: list[tuple[int, int]],
+    feedback: set[int],
+    goals: np.ndarray,
+    bounds: tuple[float, float, float, float],
+) -> tuple[list[int], set[int]]:
+    """TRLB's order: ``feedback`` (a minimum feedback vertex set) parked, the rest topological.
+
+    ``edges`` are the goal-overlaps-start dependencies ``(i, j)`` (``j`` leaves before ``i``
+    arrives, :func:`~rearrange.search.lower_bound.dependency_graph`).  Without the feedback
+    discs they are acyclic; the discs go home in a topological order of them, ties to the
+    assembly rank (goals on fewer walks, nearer the walls first, so that homes do not wall off
+    later walks), and the feedback discs last.  Walk dependencies are not in the order: the
+    attempt parks whoever actually blocks a walk when the walk is taken (lazily).
+    """
+    rank = _rank(deps, goals, bounds)
+    discs = [d for d in deps.discs if d not in feedback]
+    inside = set(discs)
+    waits = {d: set() for d in discs}  # d -> discs that must leave before d arrives
+    for i, j in edges:
+        if i in inside and j in inside:
+            waits[i].add(j)
+    placed: list[int] = []
+    done: set[int] = set()
+    left = sorted(discs, key=lambda d: (rank[d], d))
+    while left:
+        ready = next((d for d in left if waits[d] <= done), None)
+        if ready is None:  # not a feedback set after all (a capped bound): park one more
+            ready = left[0]
+        placed.append(ready)
+        done.add(ready)
+        left.remove(ready)
+    parked = sorted((d for d in deps.discs if d in feedback), key=lambda d: (rank[d], d))
+    return placed + parked, set(parked)
 
 
 def _greedy_order(deps: Dependencies, by_rank: list[int]) -> tuple[list[int], set[int]]:
