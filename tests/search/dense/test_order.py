@@ -34,3 +34,28 @@ def test_a_ring_parks_exactly_one_disc():
 def test_the_greedy_fallback_also_breaks_the_ring():
     _, (order, parked) = _order(ring(6), seconds=0.0)
     assert len(parked) >= 1 and sorted(order) == list(range(6))
+
+
+def _feedback_order(instance):
+    from rearrange.search.dense.order import feedback_order
+    from rearrange.search.lower_bound import dependency_graph, lower_bound
+
+    n = instance.n
+    graph = RegionGraph.build(instance.free_space, instance.poses()[: 2 * n], instance.radius)
+    deps = walk_dependencies(graph, n, list(range(n)), Deadline.never())
+    _, edges = dependency_graph(instance)
+    feedback = set(lower_bound(instance).feedback_set)
+    goals = np.asarray(instance.goals, float)
+    order, parked = feedback_order(deps, edges, feedback, goals, instance.free_space.bounds)
+    return edges, feedback, order, parked
+
+
+def test_trlb_order_is_topological_without_the_feedback_set_which_goes_last():
+    edges, feedback, order, parked = _feedback_order(chain(5))
+    assert feedback == parked == set() and order == [4, 3, 2, 1, 0]
+    edges, feedback, order, parked = _feedback_order(ring(6))
+    assert parked == feedback and len(feedback) == 1 and sorted(order) == list(range(6))
+    assert order[-1] in feedback
+    at = {d: k for k, d in enumerate(order)}
+    for i, j in edges:  # j leaves before i arrives, unless j is parked
+        assert j in feedback or at[j] < at[i]

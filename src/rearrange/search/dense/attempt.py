@@ -5,9 +5,11 @@ centres, the goals and spot candidates (:class:`~rearrange.search.dense.spots.Sp
 
 1. find its minimum-constraint walk home, never through discs already home when possible;
 2. make room for every disc standing on that walk: it goes home at once when its goal is off
-   the walk and no walk still needed passes its goal, else to the best-scored spot it can
-   reach that is off the walk; a disc that cannot reach any gets its own way to a spot
-   cleared first (two levels deep), the discs of the chain staying put;
+   the walk and no walk still needed passes its goal (bringing home first, two levels deep,
+   the discs standing on its own walk home: a walk dependency found lazily, at execution
+   time), else to the best-scored spot it can reach that is off the walk; a disc that
+   cannot reach any gets its own way to a spot cleared first (two levels deep), the discs
+   of the chain staying put;
 3. the disc goes home.
 
 A disc parked during a turn goes home when its own turn comes.  A turn that fails sends its
@@ -85,6 +87,7 @@ class Attempt:
                 self.waiting_on_goal[j].add(i)
         self.graphs = 0
         self.home_slack = 1
+        self.home_depth = 2  # how deep a blocker brings the discs on its own walk home
         self.rollback = False
         self.displaced = [0] * n  # times each disc was moved off its goal again
         # the first turn's graph: spot candidates found in the starts-and-goals graph
@@ -295,6 +298,32 @@ class Attempt:
         scored.sort()
         return [s for _, s in scored]
 
+    def _send_home(self, b: int, avoid: int, chain: set[int], depth: int) -> bool:
+        """Disc ``b`` home early (a walk dependency found at execution time), the discs on its
+        walk home too, recursively; nobody parked. ``False`` leaves moves to be undone."""
+        n = self.n
+        found = self._walk(b, n + b, chain | {b})
+        if found is None:
+            return False
+        touched = found[1]
+        sub = self._blockers(b, touched)
+        if any(x in chain for x in sub):
+            return False
+        wider = avoid | touched
+        for x in sub:
+            if not (touched >> self.pose_of[x]) & 1:
+                continue
+            if not self._may_go_home(x, wider, chain | {b}) or depth + 1 >= self.home_depth:
+                return False
+            if self.graph.query(self.pose_of[x], n + x, self._occupied(x)).ok:
+                self._move(x, n + x)
+            elif not self._send_home(x, wider, chain | {b}, depth + 1):
+                return False
+        if self.graph.query(self.pose_of[b], n + b, self._occupied(b)).ok:
+            self._move(b, n + b)
+            return True
+        return False
+
     def _make_room(self, b: int, avoid: int, chain: set[int], depth: int) -> bool:
         """Move disc ``b`` off the poses of ``avoid`` (home or to a spot), the chain staying."""
         n, g = self.n, self.graph
@@ -303,6 +332,11 @@ class Attempt:
         if self._may_go_home(b, avoid, chain) and g.query(src, n + b, occ).ok:
             self._move(b, n + b)
             return True
+        if depth < self.home_depth and self._may_go_home(b, avoid, chain):
+            saved = self._save()
+            if self._send_home(b, avoid, chain, depth):
+                return True
+            self._restore(saved)
         reach = g.reachable_poses(src, occ) & self.spot_mask & ~avoid
         if reach:
             spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (reach >> p) & 1]

@@ -4,7 +4,11 @@ Each attempt (:class:`~rearrange.search.dense.attempt.Attempt`) runs an arrival 
 (:func:`~rearrange.search.dense.order.arrival_order`) on the instance (*forward*) or on the
 instance with starts and goals exchanged (*backward*: its steps, reversed, are a plan of the
 original, because every move is reversible).  Attempts alternate direction; the first two
-follow the CP-SAT order without noise, later ones add seeded noise to the spot scores.  Each
+follow TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`: the exact minimum
+feedback set of the lower bound parked, the rest in a topological order of the dependency
+graph without it; a feedback set of the swapped instance too, whose graph is the reverse),
+the next two the CP-SAT order, both without noise; later ones alternate the two orders with
+seeded noise on the order and the spot scores.  Each
 plan is checked on the region graph of the final problem (starts, goals, spots used),
 shortened (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves,
 so a parked disc's two moves become one where the plan allows) and the fewest transfers are
