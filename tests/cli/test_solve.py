@@ -20,7 +20,7 @@ def test_solve_example_writes_a_checked_plan(tmp_path: Path, capsys) -> None:
     rc = main(["solve", "--example", "l-with-post", "-p", "dfs_dp", "-o", str(out)])
     assert rc == 0
     line = capsys.readouterr().out.strip()
-    assert line.startswith("solved: 2 transfers, 0 buffers")
+    assert line.startswith("solved: 2 transfers (lower bound 2 = 1.00x), 0 buffers")
     plan = load_plan(out)
     assert plan.status == "solved" and len(plan.moves) == 2
     assert main(["check", str(out)]) == 0
