@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from cases import chain, open_swap, ring
+from optimum_cases import chain, open_swap, ring
 
 from rearrange.deadline import Deadline
 from rearrange.search.dense import DenseOptions, dense_plan

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from cases import chain, ring
+from optimum_cases import chain, ring
 
 from rearrange.deadline import Deadline
 from rearrange.geometry.region_graph import RegionGraph
