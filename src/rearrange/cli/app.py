@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import sys
-from typing import NoReturn
+from collections.abc import Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
 
 import typer
+
+if TYPE_CHECKING:
+    from rearrange.instance import Instance
 
 app = typer.Typer(
     name="rearrange",
@@ -46,6 +53,34 @@ def emit(text: str = "", end: str = "\n") -> None:
         sys.stdout.flush()
     except OSError as err:
         stdout_failed(err)
+
+
+def load_source(instance: Path | None, example: str | None) -> Instance:
+    """The instance of a command taking ``INSTANCE`` or ``--example NAME`` (exactly one)."""
+    from rearrange import examples
+    from rearrange.instance import load_instance
+
+    if (instance is None) == (example is None):
+        fail("give either an INSTANCE file or --example NAME")
+    return load_instance(instance) if instance is not None else examples.load(example or "")
+
+
+@contextlib.contextmanager
+def sigterm_raises(exc: type[BaseException] = KeyboardInterrupt) -> Iterator[None]:
+    """While inside, ``SIGTERM`` raises ``exc`` in the main thread, so ``finally`` blocks run."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise exc
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def stdout_failed(err: OSError) -> NoReturn:

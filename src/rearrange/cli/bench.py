@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import contextlib
-import signal
-from collections.abc import Iterator
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from rearrange.cli.app import app, fail
+from rearrange.cli.app import app, fail, sigterm_raises
 
 if TYPE_CHECKING:
     from rearrange.bench.config import BenchConfig
@@ -19,24 +16,6 @@ if TYPE_CHECKING:
 
 class SweepTerminated(KeyboardInterrupt):
     """``SIGTERM`` reached the sweep: it stops as on Ctrl-C (runs in flight are killed)."""
-
-
-@contextlib.contextmanager
-def _terminate_as_interrupt() -> Iterator[None]:
-    """While the sweep runs, ``SIGTERM`` raises :class:`SweepTerminated` in the main thread."""
-
-    def handler(signum: int, frame: object) -> None:
-        raise SweepTerminated
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread: nothing to install
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 class ExecutorKind(StrEnum):
@@ -110,7 +89,7 @@ def bench(
         if dry_run:
             print(describe(cfg, jobs))
             return
-        with _terminate_as_interrupt():
+        with sigterm_raises(SweepTerminated):
             result = run_sweep(
                 cfg,
                 output,

@@ -13,7 +13,7 @@ from typing import Annotated
 
 import typer
 
-from rearrange.cli.app import app, fail
+from rearrange.cli.app import app, emit, fail, load_source
 
 
 @app.command()
@@ -31,18 +31,14 @@ def bound(
     ] = 2.0,
 ) -> None:
     """Print moved discs + minimum feedback vertex set: no plan has fewer transfers."""
-    from rearrange import examples
-    from rearrange.instance import load_instance
     from rearrange.search.lower_bound import lower_bound
 
-    if (instance is None) == (example is None):
-        fail("give either an INSTANCE file or --example NAME")
     if not (math.isfinite(time_limit) and time_limit >= 0):
         fail(f"--time-limit must be a finite number of seconds >= 0, got {time_limit:g}")
-    inst = load_instance(instance) if instance is not None else examples.load(example or "")
+    inst = load_source(instance, example)
     lb = lower_bound(inst, time_limit=time_limit)
     if as_json:
-        print(json.dumps({"objects": inst.n, **lb.as_dict()}))
+        emit(json.dumps({"objects": inst.n, **lb.as_dict()}))
         return
     if lb.exact:
         why = "a minimum feedback vertex set of the dependency graph"
@@ -51,7 +47,7 @@ def bound(
             "a proven lower bound on the minimum feedback vertex set, time limit reached; "
             f"the smallest set found has {len(lb.feedback_set)}"
         )
-    print(
+    emit(
         f"lower bound {lb.value} transfers: {lb.moved} of {inst.n} discs move, "
         f"+ {lb.feedback} ({why}), {lb.seconds:.3f} s"
     )

@@ -13,7 +13,7 @@ from typing import Annotated
 
 import typer
 
-from rearrange.cli.app import app, emit, fail
+from rearrange.cli.app import app, emit, fail, load_source
 
 
 def _write_or_print(text: str, output: Path | None) -> None:
@@ -137,13 +137,9 @@ def graph(
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON for machines.")] = False,
 ) -> None:
     """Build the region graph of an instance and print its size and build time."""
-    from rearrange import examples
-    from rearrange.instance import load_instance
     from rearrange.problem import Problem
 
-    if (instance is None) == (example is None):
-        fail("give either an INSTANCE file or --example NAME")
-    inst = load_instance(instance) if instance is not None else examples.load(example or "")
+    inst = load_source(instance, example)
     g = Problem(inst).graph()
     info = {
         "objects": inst.n,

@@ -7,15 +7,12 @@ suffix that is not .png/.svg/.pdf/.gif/.mp4, bad --fps/--duration), with one lin
 from __future__ import annotations
 
 import math
-import signal
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from rearrange.cli.app import app, emit, fail
+from rearrange.cli.app import app, emit, fail, sigterm_raises
 
 
 @app.command()
@@ -66,7 +63,7 @@ def render(
         fail(f"--width must be between 64 and 8000 pixels, got {width}")
     source = load_source(file)  # InstanceError -> one line, exit 2 (cli.main)
     try:
-        with terminate_as_interrupt():  # SIGTERM runs the clean-up of temporary files too
+        with sigterm_raises():  # SIGTERM runs the clean-up of temporary files too
             render_to_file(
                 source,
                 output,
@@ -83,21 +80,3 @@ def render(
     except KeyboardInterrupt:
         fail(f"interrupted: {output} was not written", 130)
     emit(f"wrote {output}")
-
-
-@contextmanager
-def terminate_as_interrupt() -> Iterator[None]:
-    """While inside, SIGTERM raises ``KeyboardInterrupt`` so ``finally`` blocks still run."""
-
-    def interrupt(signum: int, frame: object) -> None:
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)

@@ -14,7 +14,7 @@ from typing import Annotated, Any
 
 import typer
 
-from rearrange.cli.app import app, emit, fail
+from rearrange.cli.app import app, emit, fail, load_source
 
 
 def parse_param(text: str) -> tuple[str, Any]:
@@ -69,8 +69,7 @@ def solve(
     ] = None,
 ) -> None:
     """Plan the rearrangement of an instance and write the plan."""
-    from rearrange import examples
-    from rearrange.instance import check_writable, load_instance
+    from rearrange.instance import check_writable
     from rearrange.pipeline import DEFAULT_PLANNER
     from rearrange.pipeline import solve_outcome as run_solve
     from rearrange.planners.base import PlannerOptionError
@@ -98,7 +97,7 @@ def solve(
         check_writable(render, inputs)
         if output is not None and check_writable(output) == check_writable(render):
             fail(f"--render and --output are both {output}: give them different names")
-    inst = load_instance(instance) if instance is not None else examples.load(example or "")
+    inst = load_source(instance, example)
     name = planner or DEFAULT_PLANNER
     try:
         outcome = run_solve(inst, planner=name, params=params, time_limit=time_limit, seed=seed)
