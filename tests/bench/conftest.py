@@ -1,6 +1,12 @@
 """Fixtures of the benchmark-harness tests (helpers live in ``bench_helpers``)."""
 
-from bench_fixtures import forget_test_doubles
+import pytest
 from bench_helpers import write_config
 
-__all__ = ["forget_test_doubles", "write_config"]
+
+@pytest.fixture(autouse=True)
+def _registry_restored(forget_test_doubles: None) -> None:
+    """Every harness test leaves the planner registry as it found it (tests/conftest.py)."""
+
+
+__all__ = ["write_config"]

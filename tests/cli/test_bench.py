@@ -8,8 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
-from bench_fixtures import forget_test_doubles
 from cli_helpers import one_line_error, run
+
+# every test leaves the planner registry as it found it (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("forget_test_doubles")
 
 EXE = str(Path(sys.executable).parent / "rearrange")
 
@@ -211,6 +213,3 @@ def test_corrupt_store_is_one_line_for_report_and_resume(
     one_line_error(err, *parts)
     after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     assert after == before  # nothing rewritten, truncated or exported
-
-
-__all__ = ["forget_test_doubles"]

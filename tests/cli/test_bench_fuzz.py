@@ -18,12 +18,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from bench_fixtures import forget_test_doubles
 from cli_helpers import run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rearrange.bench.store import COLUMNS
+
+# every test leaves the planner registry as it found it (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("forget_test_doubles")
 
 FUZZ = settings(
     max_examples=40,
@@ -282,4 +284,4 @@ def test_the_guard_catches_a_hang():
         time.sleep(5)
 
 
-__all__ = ["Path", "forget_test_doubles"]
+__all__ = ["Path"]
