@@ -185,3 +185,21 @@ def test_the_bound_is_a_column_of_bench_rows_and_the_report() -> None:
     ]
     df = prepare(pd.DataFrame(rows), {})
     assert cell_summary(df)["transfers_per_bound"].iloc[0] == 1.5
+
+
+def test_the_bound_runs_in_what_is_left_of_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rearrange.deadline import Deadline
+
+    caps: list[float] = []
+    real = pipeline.lower_bound
+
+    def spy(instance, time_limit):
+        caps.append(time_limit)
+        return real(instance, time_limit=time_limit)
+
+    monkeypatch.setattr(pipeline, "lower_bound", spy)
+    inst = examples.load("swap-and-shift")
+    pipeline._bound_stats(inst, 4, Deadline.after(0.0))  # spent: greedy bounds only
+    pipeline._bound_stats(inst, 4, Deadline.after(0.5))  # too little left to load the solver
+    pipeline._bound_stats(inst, 4, Deadline.never())
+    assert caps == [0.0, 0.0, pipeline.BOUND_SECONDS]

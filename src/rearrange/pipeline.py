@@ -79,22 +79,25 @@ def _capped(result: PlannerResult, message: str) -> PlannerResult:
     return PlannerResult(Status.ERROR, stats=result.stats, message=message)
 
 
-#: Seconds the lower bound of a solved instance may take (it is exact in milliseconds on
-#: generated instances up to n = 100; past the cap it is still a proven bound, marked inexact).
+#: Seconds the lower bound may take at most (exact in milliseconds on generated instances up to
+#: n = 100; past its cap it is still a proven bound, marked inexact).
 BOUND_SECONDS = 2.0
+#: With less time than this left, only the greedy bounds run: loading OR-Tools alone can take
+#: seconds, and the bound must not make a run overrun its time limit.
+BOUND_SOLVER_MIN_SECONDS = 2.0
 
 
-def _bound_stats(instance: Instance, transfers: int | None) -> dict[str, Any]:
+def _bound_stats(instance: Instance, transfers: int | None, deadline: Deadline) -> dict[str, Any]:
     """``lower_bound`` (and ``transfers_per_bound`` for a solved plan) for the plan's stats.
 
-    Computed after the run, outside its deadline: a proven lower bound on the transfers of any
-    plan (:func:`rearrange.search.lower_bound.lower_bound`), so every plan says how far from
-    optimal it is at most.  Instances the bound cannot take (none so far) get no entry.
+    A proven lower bound on the transfers of any plan
+    (:func:`rearrange.search.lower_bound.lower_bound`), so every plan says how far from optimal
+    it is at most.  It runs in what is left of the run's deadline: the exact solver only with
+    :data:`BOUND_SOLVER_MIN_SECONDS` left, else the greedy bounds (still proven, maybe inexact).
     """
-    try:
-        bound = lower_bound(instance, time_limit=BOUND_SECONDS)
-    except Exception:  # the bound is a report, never a reason for a run to fail
-        return {}
+    left = deadline.remaining()
+    cap = min(BOUND_SECONDS, left) if left >= BOUND_SOLVER_MIN_SECONDS else 0.0
+    bound = lower_bound(instance, time_limit=cap)
     out: dict[str, Any] = {
         "lower_bound": bound.value,
         "lower_bound_exact": bound.exact,
@@ -253,7 +256,8 @@ def solve_outcome(
         transfers=len(plan_moves),
         buffers_used=report.buffers_used if report is not None and plan_moves else 0,
     )
-    stats.update(_bound_stats(instance, len(plan_moves) if status == Status.SOLVED else None))
+    solved_transfers = len(plan_moves) if status == Status.SOLVED else None
+    stats.update(_bound_stats(instance, solved_transfers, deadline))
     if result.message:
         stats["message"] = result.message
     plan = Plan(
