@@ -258,6 +258,11 @@ def generate_instance(
         "goals": goals.tolist(),
         "metadata": metadata,
     }
+    return _with_buffers(fields, n_buffers, rng)
+
+
+def _with_buffers(fields: dict, n_buffers: int, rng: np.random.Generator) -> Instance:
+    """The instance of ``fields``, with ``n_buffers`` candidate buffers sampled for it."""
     inst = Instance.model_validate(fields)
     if n_buffers:
         buffers = sample_buffers(inst, n_buffers, rng)
@@ -319,11 +324,7 @@ def _generate_sized(
         "goals": goals.tolist(),
         "metadata": metadata,
     }
-    inst = Instance.model_validate(fields)
-    if n_buffers:
-        buffers = sample_buffers(inst, n_buffers, rng)
-        inst = Instance.model_validate({**fields, "buffers": buffers.tolist()})
-    return inst
+    return _with_buffers(fields, n_buffers, rng)
 
 
 def _check_params(
