@@ -39,9 +39,18 @@ class Built:
     locator: FaceLocator | None
 
 
-def build_subdivision(free: Polygon, poses: np.ndarray, r: float, deadline: Deadline) -> Built:
-    """Run every stage on ``poses`` (``(P, 2)``) in ``free``; see the package docstring."""
-    frame = make_frame(free, poses, r, deadline)
+def build_subdivision(
+    free: Polygon,
+    poses: np.ndarray,
+    r: float,
+    deadline: Deadline,
+    pose_radii: np.ndarray | None = None,
+) -> Built:
+    """Run every stage on ``poses`` (``(P, 2)``) in ``free``; see the package docstring.
+
+    ``pose_radii`` (``None``: all ``r``) are the radii of the discs standing at the poses.
+    """
+    frame = make_frame(free, poses, r, deadline, pose_radii)
     n_poses = len(frame.poses)
     touch = touching_poses(frame)
     if frame.free.is_empty or frame.free.area <= 0 or n_poses == 0:
@@ -55,7 +64,7 @@ def build_subdivision(free: Polygon, poses: np.ndarray, r: float, deadline: Dead
     deadline.check()
     half = link_half_edges(edges)
     deadline.check()
-    faces = trace_faces(frame, circles.centers, edges, half)
+    faces = trace_faces(frame, circles, edges, half)
     deadline.check()
     locator = FaceLocator(frame, circles, edges, half, faces)
     pose_face = locator.locate_poses()

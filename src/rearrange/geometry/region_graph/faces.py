@@ -16,7 +16,7 @@ from scipy.sparse.csgraph import connected_components
 
 from rearrange.geometry.region_graph.constants import TWO_PI
 from rearrange.geometry.region_graph.nesting import nest_components
-from rearrange.geometry.region_graph.records import Edges, Faces, Frame, HalfEdges
+from rearrange.geometry.region_graph.records import Circles, Edges, Faces, Frame, HalfEdges
 
 
 def link_half_edges(edges: Edges) -> HalfEdges:
@@ -67,13 +67,13 @@ def link_half_edges(edges: Edges) -> HalfEdges:
     )
 
 
-def trace_faces(frame: Frame, centers: np.ndarray, edges: Edges, half: HalfEdges) -> Faces:
+def trace_faces(frame: Frame, circles: Circles, edges: Edges, half: HalfEdges) -> Faces:
     """Cycles of ``next``; nest components; faces inside the free space; renumber."""
     nxt = half.next
     n_he = len(nxt)
     g = coo_matrix((np.ones(n_he), (np.arange(n_he), nxt)), shape=(n_he, n_he))
     n_cyc, cyc = connected_components(g, directed=True, connection="weak")
-    area = np.bincount(cyc, weights=_area_terms(frame.R, edges), minlength=n_cyc)
+    area = np.bincount(cyc, weights=_area_terms(circles.radii, edges), minlength=n_cyc)
     # connected components of the plane graph (through vertices)
     n_v = len(edges.vx)
     vg = coo_matrix((np.ones(len(edges.e_u)), (edges.e_u, edges.e_v)), shape=(n_v, n_v))
@@ -91,7 +91,7 @@ def trace_faces(frame: Frame, centers: np.ndarray, edges: Edges, half: HalfEdges
     neg = np.flatnonzero(outer)
     # a component's outer cycle is nested in the face hit by a ray shot leftwards from
     # the component's leftmost point
-    nest_components(frame, centers, edges, half, cyc, neg, cyc_comp, vcomp, cyc_face)
+    nest_components(frame, circles, edges, half, cyc, neg, cyc_comp, vcomp, cyc_face)
     he_face = cyc_face[cyc]
     # faces outside the free space: the unbounded face (-1) and any face bounded by a
     # wall half-edge that has the outside on its left (the backward copy of a wall piece)
@@ -118,12 +118,14 @@ def trace_faces(frame: Frame, centers: np.ndarray, edges: Edges, half: HalfEdges
     return Faces(he_cycle=cyc, he_final=he_final, n_faces=n_faces, cycles=cycles, euler=euler)
 
 
-def _area_terms(R: float, edges: Edges) -> np.ndarray:
-    """Signed-area contribution of every half-edge (chord term plus circular segment)."""
+def _area_terms(radii: np.ndarray, edges: Edges) -> np.ndarray:
+    """Signed-area contribution of every half-edge (chord term plus circular segment, at
+    the radius of the arc's circle)."""
     e_u, e_v, circ = edges.e_u, edges.e_v, edges.e_circle
     xu, yu, xv, yv = edges.vx[e_u], edges.vy[e_u], edges.vx[e_v], edges.vy[e_v]
     chord = 0.5 * (xu * yv - xv * yu)
     delta = edges.e_t1 - edges.e_t0
+    R = radii[np.maximum(circ, 0)] if len(radii) else np.zeros(len(circ))
     seg = np.where(circ >= 0, 0.5 * R * R * (delta - np.sin(delta)), 0.0)
     terms = np.empty(2 * len(e_u))
     terms[0::2] = chord + seg

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +36,12 @@ class Query:
 
 
 class RegionGraph:
-    """Faces, labels and adjacency of the free space cut by the (inflated) 2r-circles."""
+    """Faces, labels and adjacency of the free space cut by the (inflated) obstacle circles.
+
+    ``radius`` is the moving disc's radius ``r``; ``pose_radii[p]`` the radius of the disc
+    standing at pose ``p`` (all ``r`` when uniform), whose obstacle disc has radius
+    ``r + pose_radii[p]``.
+    """
 
     def __init__(
         self,
@@ -48,9 +54,14 @@ class RegionGraph:
         build_seconds: float,
         touch: list[int] | None = None,
         locator: FaceLocator | None = None,
+        pose_radii: tuple[float, ...] | None = None,
     ) -> None:
         self.poses = np.asarray(poses, dtype=float)
         self.radius = float(radius)
+        #: the radius of the disc standing at every pose (``radius`` for each when uniform)
+        self.pose_radii = (
+            tuple(pose_radii) if pose_radii is not None else (self.radius,) * len(self.poses)
+        )
         self.labels = labels
         self.neighbors = neighbors
         self.pose_face = pose_face
@@ -65,8 +76,9 @@ class RegionGraph:
                 face_poses[f] |= 1 << p
         self._face_poses = face_poses
         self._polygons: dict[int, Polygon] = {}
-        #: touch[p]: poses whose disc merely touches pose p's disc (centres 2r to 2r(1+eps)
-        #: apart): their inflated circles cover p, yet both discs may stand there at once
+        #: touch[p]: poses q whose disc the moving disc at p merely touches (centres r + r_q
+        #: to (r + r_q)(1+eps) apart): their inflated circles cover p, yet both discs may
+        #: stand there at once
         self.touch = touch if touch is not None else [0] * self.n_poses
         self._locator = locator
         self._escapes: dict[tuple[int, int], list[int]] = {}
@@ -79,16 +91,33 @@ class RegionGraph:
         poses: np.ndarray,
         radius: float,
         deadline: Deadline | None = None,
+        *,
+        pose_radii: Sequence[float] | np.ndarray | None = None,
     ) -> RegionGraph:
         """Build the region graph of ``poses`` (``(P, 2)``) in ``free_space``.
 
-        ``free_space`` is where disc centres may be (``Instance.free_space``); ``radius`` is
-        the disc radius ``r`` (the circles have radius ``2r``).  Polls ``deadline``.
+        ``radius`` is the radius ``r`` of the moving disc and ``free_space`` where its centre
+        may be (the workspace eroded by ``r``: ``Instance.free_space_for(r)``).
+        ``pose_radii`` (one per pose; ``None``: all ``r``) are the radii of the discs that
+        stand at the poses as obstacles: pose ``p``'s circle has radius
+        ``(r + pose_radii[p])(1 + INFLATION)``.  When every entry equals ``radius`` the
+        graph is exactly the uniform one (circles ``2r``).  Polls ``deadline``.
+
+        Raises ``ValueError`` if ``pose_radii`` does not hold one positive finite radius per
+        pose.
         """
         t0 = time.perf_counter()
         deadline = deadline or Deadline.never()
         poses = np.asarray(poses, dtype=float).reshape(-1, 2)
-        built = build_subdivision(free_space, poses, float(radius), deadline)
+        radii = None
+        if pose_radii is not None:
+            radii = np.asarray(pose_radii, dtype=float)
+            if radii.shape != (len(poses),) or not np.all(np.isfinite(radii) & (radii > 0)):
+                raise ValueError(
+                    f"pose_radii must hold one positive finite radius per pose ({len(poses)}),"
+                    f" got shape {radii.shape}"
+                )
+        built = build_subdivision(free_space, poses, float(radius), deadline, radii)
         return cls(
             poses,
             radius,
@@ -99,6 +128,7 @@ class RegionGraph:
             time.perf_counter() - t0,
             touch=built.touch,
             locator=built.locator,
+            pose_radii=None if radii is None else tuple(radii.tolist()),
         )
 
     # ------------------------------------------------------------------ queries
@@ -230,7 +260,7 @@ class RegionGraph:
         """Faces a disc at pose ``p`` reaches by first leaving the discs it merely touches.
 
         ``hit`` (the occupied poses covering ``p``'s face) may only hold discs that touch
-        ``p`` (centres between ``2r`` and the inflated ``2r``): touching is allowed, but the
+        ``p`` (centres between ``r + r_q`` and its inflation): touching is allowed, but the
         inflated circles put ``p`` inside theirs.  A short exact step away from them reaches
         faces outside their circles; returns the free ones and a blocking set (a subset of
         ``occupied`` under whose supersets the escape fails too).
@@ -275,7 +305,8 @@ class RegionGraph:
         return (p.x, p.y)
 
     def __repr__(self) -> str:
+        sizes = "" if len(set(self.pose_radii)) <= 1 else f", radii={len(set(self.pose_radii))}"
         return (
-            f"RegionGraph(poses={self.n_poses}, faces={self.n_faces}, "
+            f"RegionGraph(poses={self.n_poses}{sizes}, faces={self.n_faces}, "
             f"adjacencies={self.n_adjacencies}, build={self.build_seconds * 1e3:.1f} ms)"
         )

@@ -65,7 +65,7 @@ def labels_and_adjacency(
             point = np.array([q.x, q.y])
         else:
             point = frame.poses[seed_pose[k]]
-        labels[seed] = exact_label(sub.R, circles, point)
+        labels[seed] = exact_label(circles, point)
         nodes, pred = breadth_first_order(graph, seed, directed=False)
         nodes = nodes[1:]
         parents = pred[nodes]
@@ -81,11 +81,11 @@ def labels_and_adjacency(
     return labels, neighbors
 
 
-def exact_label(R: float, circles: Circles, point: np.ndarray) -> int:
+def exact_label(circles: Circles, point: np.ndarray) -> int:
     """The poses whose circle holds ``point`` (construction frame), by direct distance."""
     p = np.asarray(point, dtype=float).reshape(2)
     d = np.hypot(circles.centers[:, 0] - p[0], circles.centers[:, 1] - p[1])
     mask = 0
-    for c in np.flatnonzero(d < R).tolist():
+    for c in np.flatnonzero(d < circles.radii).tolist():
         mask |= circles.circle_mask[c]
     return mask

@@ -24,18 +24,27 @@ class FaceLocator:
     half: HalfEdges
     faces: Faces
 
-    def locate(self, pts: np.ndarray) -> list[int]:
-        """Faces holding the points ``pts`` (construction frame), each within ``R`` of a pose.
+    def locate(self, pts: np.ndarray, reach: np.ndarray | None = None) -> list[int]:
+        """Faces holding the points ``pts`` (construction frame).
 
-        The first hit of a leftward ray from such a point lies within ``R`` (its own circle,
-        or the wall before it): only arcs of circles within ``2.2 R`` and nearby wall
-        pieces are tested.
+        ``reach[k]`` bounds how far the leftward ray from point ``k`` runs before its first
+        hit: a point at distance ``s`` from the centre of a circle of radius ``R_c`` holding
+        it meets that circle (or a wall before it) within ``s + R_c``.  Only arcs of circles
+        whose centre lies within ``1.1 (reach + R_max)`` and nearby wall pieces are tested.
+        Default: every point is a pose centre (``reach`` = the largest circle radius).
         """
         R = self.frame.R
-        centers = self.circles.centers
+        circles = self.circles
+        centers = circles.centers
         ed = self.edges
+        r_max = float(circles.radii.max())
+        if reach is None:
+            reach = np.full(len(pts), r_max)
         tree = cKDTree(centers)
-        near_c = tree.query_ball_point(pts, 2.2 * R)
+        if self.frame.uniform and np.all(reach == R):
+            near_c = tree.query_ball_point(pts, 2.2 * R)
+        else:
+            near_c = tree.query_ball_point(pts, 1.1 * (reach + r_max))
         arc_ids = np.flatnonzero(ed.e_circle >= 0)
         by_circle = arc_ids[np.argsort(ed.e_circle[arc_ids], kind="stable")]
         counts = np.bincount(ed.e_circle[arc_ids], minlength=len(centers))
@@ -43,9 +52,10 @@ class FaceLocator:
         lens = np.fromiter((len(cs) for cs in near_c), np.int64, len(near_c))
         pc_o = np.repeat(np.arange(len(pts)), lens)
         pc_c = np.fromiter((c for cs in near_c for c in cs), np.int64, int(lens.sum()))
-        # only circles that the leftward ray can meet: |dy| < R and reaching left of x0
+        # only circles that the leftward ray can meet: |dy| < R_c and reaching left of x0
         cc = centers[pc_c]
-        live = (np.abs(cc[:, 1] - pts[pc_o, 1]) < R) & (cc[:, 0] - R < pts[pc_o, 0])
+        rc = circles.radii[pc_c]
+        live = (np.abs(cc[:, 1] - pts[pc_o, 1]) < rc) & (cc[:, 0] - rc < pts[pc_o, 0])
         pc_o, pc_c = pc_o[live], pc_c[live]
         n_arcs = counts[pc_c]
         total = int(n_arcs.sum())
@@ -63,7 +73,7 @@ class FaceLocator:
                 (wy0[None, :] <= pts[:, 1:2])
                 & (wy1[None, :] >= pts[:, 1:2])
                 & (wx0[None, :] <= pts[:, 0:1])
-                & (wx1[None, :] >= pts[:, 0:1] - 1.1 * R)
+                & (wx1[None, :] >= pts[:, 0:1] - 1.1 * reach[:, None])
             )
             ko, kw = np.nonzero(m)
             po.append(ko)
@@ -72,7 +82,7 @@ class FaceLocator:
             return [-1] * len(pts)
         pair_o = np.concatenate(po)
         pair_e = np.concatenate(pe)
-        he = shoot_left(R, centers, ed, self.half, pts[:, 0], pts[:, 1], pair_o, pair_e)
+        he = shoot_left(R, circles, ed, self.half, pts[:, 0], pts[:, 1], pair_o, pair_e)
         he_final = self.faces.he_final
         face = np.where(he >= 0, he_final[np.maximum(he, 0)], -1)
         return face.tolist()
@@ -90,7 +100,8 @@ class FaceLocator:
                 q = shapely.ops.nearest_points(shrunk, shapely.Point(*pts[i]))[0]
                 pts[i] = (q.x, q.y)
         frame.deadline.check()
-        return self.locate(pts)
+        own = self.circles.radii[self.circles.circle_of_pose]
+        return self.locate(pts, own if not frame.uniform else np.full(len(pts), frame.R))
 
     def escape_candidates(self, p: int, hit: int) -> list[int]:
         """Faces reached from pose ``p`` by a short straight step that leaves, exactly, every
@@ -98,7 +109,11 @@ class FaceLocator:
         frame = self.frame
         poses = frame.poses
         c = poses[p]
-        qs = poses[[q for q in range(len(poses)) if hit >> q & 1]]
+        touched = [q for q in range(len(poses)) if hit >> q & 1]
+        qs = poses[touched]
+        # each touched pose's circle (inflated) and obstacle disc (its true radius r + r_q)
+        circle_r = self.circles.radii[self.circles.circle_of_pose[touched]]
+        contact = frame.contact[touched]
         ang = np.linspace(0.0, TWO_PI, 48, endpoint=False)
         away = (c - qs) / np.hypot(*(c - qs).T)[:, None]
         mean = away.sum(axis=0)
@@ -108,23 +123,24 @@ class FaceLocator:
         dirs = np.vstack([np.stack([np.cos(ang), np.sin(ang)], axis=1), away, perp, -perp])
         if np.hypot(*mean) > 1e-9:
             dirs = np.vstack([mean / np.hypot(*mean), dirs])
-        margin = frame.R - 2 * frame.r
+        margin = float(np.max(circle_r - contact))
         steps = np.array([3 * margin, 0.03 * 2 * frame.r, 0.1 * 2 * frame.r])
         pts = (c[None, None, :] + steps[None, :, None] * dirs[:, None, :]).reshape(-1, 2)
-        # outside every touched (inflated) circle, and the step keeps >= 2r from each disc
+        # outside every touched (inflated) circle, and the step keeps r + r_q from each disc
         d_end = np.hypot(pts[:, None, 0] - qs[None, :, 0], pts[:, None, 1] - qs[None, :, 1])
-        ok = np.all(d_end > frame.R * (1 + 1e-9), axis=1)
+        ok = np.all(d_end > circle_r * (1 + 1e-9), axis=1)
         seg = pts - c
         rel = qs[None, :, :] - c  # (1, Q, 2)
         t = (rel * seg[:, None, :]).sum(axis=2) / (seg * seg).sum(axis=1)[:, None]
         closest = c + np.clip(t, 0.0, 1.0)[:, :, None] * seg[:, None, :]
         d_seg = np.hypot(*(closest - qs[None, :, :]).transpose(2, 0, 1))
-        ok &= np.all(d_seg >= 2 * frame.r * (1 - 1e-9), axis=1)
+        ok &= np.all(d_seg >= contact * (1 - 1e-9), axis=1)
         ok &= shapely.contains_xy(frame.free, pts[:, 0], pts[:, 1])
         pts = pts[ok]
         if len(pts) == 0:
             return []
-        faces = self.locate(pts)
+        own = self.circles.radii[self.circles.circle_of_pose[p]]
+        faces = self.locate(pts, np.full(len(pts), own + float(steps.max())))
         seen: list[int] = []
         for f in faces:
             if f >= 0 and f not in seen:

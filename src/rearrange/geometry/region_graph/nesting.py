@@ -11,12 +11,12 @@ import math
 import numpy as np
 
 from rearrange.geometry.region_graph.constants import SNAP, TWO_PI
-from rearrange.geometry.region_graph.records import Edges, Frame, HalfEdges
+from rearrange.geometry.region_graph.records import Circles, Edges, Frame, HalfEdges
 
 
 def nest_components(
     frame: Frame,
-    centers: np.ndarray,
+    circles: Circles,
     edges: Edges,
     half: HalfEdges,
     he_cycle: np.ndarray,
@@ -38,11 +38,11 @@ def nest_components(
             frame.deadline.check()
         comp = cyc_comp[cyc_id]
         mine = edge_comp == comp
-        x0, y0 = leftmost_point(frame.R, centers, edges, np.flatnonzero(mine))
+        x0, y0 = leftmost_point(circles, edges, np.flatnonzero(mine))
         others = np.flatnonzero(~mine)
         he = shoot_left(
             frame.R,
-            centers,
+            circles,
             edges,
             half,
             np.array([x0]),
@@ -67,9 +67,7 @@ def nest_components(
         cyc_face[cid] = resolve(cid)
 
 
-def leftmost_point(
-    R: float, centers: np.ndarray, edges: Edges, which: np.ndarray
-) -> tuple[float, float]:
+def leftmost_point(circles: Circles, edges: Edges, which: np.ndarray) -> tuple[float, float]:
     """The leftmost point of the edges ``which`` (arcs may reach past their end vertices)."""
     e_u, e_v = edges.e_u[which], edges.e_v[which]
     xs = [edges.vx[e_u], edges.vx[e_v]]
@@ -79,8 +77,9 @@ def leftmost_point(
         t0, t1 = edges.e_t0[arcs], edges.e_t1[arcs]
         target = np.where(t0 <= math.pi, math.pi, 3 * math.pi)
         spans = (t0 <= target) & (target <= t1)
-        c = centers[edges.e_circle[arcs[spans]]]
-        xs.append(c[:, 0] - R)
+        k = edges.e_circle[arcs[spans]]
+        c = circles.centers[k]
+        xs.append(c[:, 0] - circles.radii[k])
         ys.append(c[:, 1])
     x = np.concatenate(xs)
     y = np.concatenate(ys)
@@ -90,7 +89,7 @@ def leftmost_point(
 
 def shoot_left(
     R: float,
-    centers: np.ndarray,
+    circles: Circles,
     edges: Edges,
     half: HalfEdges,
     x0: np.ndarray,
@@ -100,7 +99,8 @@ def shoot_left(
 ) -> np.ndarray:
     """For rays from ``(x0[k], y0[k])`` towards -x, the half-edge first hit.
 
-    Only the candidate edges ``pair_e`` of origin ``pair_o`` are tested.  Returns, per
+    Only the candidate edges ``pair_e`` of origin ``pair_o`` are tested; ``R`` (the smallest
+    circle radius) scales the tolerance, each arc is met at its own circle's radius.  Returns, per
     origin, the hit half-edge that has the ray's origin on its left (-1: no hit).  A hit
     on a vertex is resolved by the angular wedge at that vertex.
     """
@@ -127,10 +127,11 @@ def shoot_left(
     a = ~w
     if a.any():
         ea = pair_e[a]
-        c = centers[circ[a]]
+        c = circles.centers[circ[a]]
+        Rc = circles.radii[circ[a]]
         dy = Y0[a] - c[:, 1]
-        dx = np.sqrt(np.maximum(R * R - dy * dy, 0.0))
-        live = np.abs(dy) < R * (1 - 1e-12)
+        dx = np.sqrt(np.maximum(Rc * Rc - dy * dy, 0.0))
+        live = np.abs(dy) < Rc * (1 - 1e-12)
         t0, t1 = edges.e_t0[ea], edges.e_t1[ea]
         for sign in (-1.0, 1.0):
             xh = c[:, 0] + sign * dx

@@ -18,13 +18,23 @@ from rearrange.geometry.region_graph.constants import ROTATION
 
 @dataclass(frozen=True)
 class Frame:
-    """The input in the construction frame: free space, pose centres, radii, deadline."""
+    """The input in the construction frame: free space, pose centres, radii, deadline.
+
+    Pose ``p``'s circle has radius ``radii[p] = contact[p] (1 + INFLATION)``, where
+    ``contact[p] = r + r_p`` is the distance at which the moving disc (radius ``r``) touches
+    the disc of radius ``r_p`` standing at ``p``.  ``R`` is the smallest circle radius, the
+    scale of every tolerance that is not about one circle (snapping, ray shooting).  With
+    every ``r_p == r`` (``uniform``) all of this is today's ``2r(1 + INFLATION)``.
+    """
 
     free: Polygon
     poses: np.ndarray  # (P, 2)
-    r: float  # disc radius
-    R: float  # inflated circle radius 2r(1 + INFLATION)
+    r: float  # radius of the moving disc
+    R: float  # smallest circle radius (2r(1 + INFLATION) when uniform)
     deadline: Deadline
+    radii: np.ndarray  # (P,) circle radius of every pose, inflated
+    contact: np.ndarray  # (P,) r + r_p: the true obstacle radius of every pose
+    uniform: bool  # every pose radius equals r: the construction is today's, bit for bit
     #: the exact map from the caller's frame: x_frame = rotate((x - origin) / scale)
     origin: tuple[float, float] = (0.0, 0.0)
     scale: float = 1.0
@@ -35,6 +45,7 @@ class Circles:
     """One circle per group of (nearly) coincident poses."""
 
     centers: np.ndarray  # (C, 2)
+    radii: np.ndarray  # (C,) the largest circle radius of its poses
     circle_of_pose: np.ndarray  # (P,) circle index of every pose
     circle_mask: list[int]  # per circle, the bit mask of its poses
 
@@ -111,7 +122,8 @@ class Subdivision:
     vx: np.ndarray
     vy: np.ndarray
     centers: np.ndarray
-    R: float
+    R: float  # the smallest circle radius (the scale of the tolerances)
+    radii: np.ndarray  # (C,) radius of every circle
     e_u: np.ndarray
     e_v: np.ndarray
     e_circle: np.ndarray  # -1 for wall segments
@@ -147,6 +159,7 @@ class Subdivision:
             edges.vy,
             circles.centers,
             R,
+            circles.radii,
             edges.e_u,
             edges.e_v,
             edges.e_circle,

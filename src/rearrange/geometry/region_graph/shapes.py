@@ -26,10 +26,11 @@ def cycle_points(sub: Subdivision, first_he: int, per_radian: float = 24.0) -> n
             k = max(2, math.ceil((t1 - t0) * per_radian))
             ts = np.linspace(t0, t1, k + 1)[:-1] if he % 2 == 0 else np.linspace(t1, t0, k + 1)[:-1]
             cx, cy = sub.centers[c]
+            rc = sub.radii[c]
             pts.extend(
                 zip(
-                    (cx + sub.R * np.cos(ts)).tolist(),
-                    (cy + sub.R * np.sin(ts)).tolist(),
+                    (cx + rc * np.cos(ts)).tolist(),
+                    (cy + rc * np.sin(ts)).tolist(),
                     strict=False,
                 )
             )

@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 
 from rearrange.geometry.region_graph.constants import (
     MIN_HALF_CHORD,
+    NEST_SLACK,
     SNAP,
     TANGENT_SLACK,
     TWO_PI,
@@ -25,27 +26,9 @@ from rearrange.geometry.region_graph.records import Circles, Edges, Frame, Verti
 def find_vertices(frame: Frame, circles: Circles, walls: Walls) -> Vertices:
     """Ring corners, circle/circle and circle/wall intersections, snapped together."""
     R = frame.R
-    c = circles.centers
     pts = [walls.seg_a]  # ring vertices first: index s = start of segment s
     n_ring = len(walls.seg_a)
-    # circle-circle intersections
-    tree = cKDTree(c)
-    pairs = tree.query_pairs(2 * R * (1 + TANGENT_SLACK), output_type="ndarray")
-    if len(pairs):
-        ci, cj = c[pairs[:, 0]], c[pairs[:, 1]]
-        d_vec = cj - ci
-        d = np.hypot(d_vec[:, 0], d_vec[:, 1])
-        h = np.sqrt(np.maximum(R * R - 0.25 * d * d, 0.0))
-        h = np.maximum(h, MIN_HALF_CHORD * R)
-        mid = 0.5 * (ci + cj)
-        perp = np.stack([-d_vec[:, 1], d_vec[:, 0]], axis=1) / d[:, None]
-        p1 = mid + perp * h[:, None]
-        p2 = mid - perp * h[:, None]
-        cc_pts = np.vstack([p1, p2])
-        cc_circ = np.concatenate([pairs, pairs])  # (2m, 2): the two circles of each point
-    else:
-        cc_pts = np.empty((0, 2))
-        cc_circ = np.empty((0, 2), int)
+    cc_pts, cc_circ = _circle_circle_points(frame, circles)
     pts.append(cc_pts)
     # circle-segment intersections
     cs_pts, cs_circle, cs_seg, cs_t = _circle_segment_hits(R, circles, walls)
@@ -80,6 +63,55 @@ def find_vertices(frame: Frame, circles: Circles, walls: Walls) -> Vertices:
     )
 
 
+def _circle_circle_points(frame: Frame, circles: Circles) -> tuple[np.ndarray, np.ndarray]:
+    """The two points of every pair of crossing circles, and the pair (near-tangent -> overlap).
+
+    Equal radii: the points ``mid +- h perp`` of today.  Different radii ``R_i, R_j`` at
+    distance ``d``: the radical line at ``a = (d^2 + R_i^2 - R_j^2) / 2d`` from ``c_i``.  A
+    pair counts as crossing from external tangency (``d <= (R_i + R_j)(1 + TANGENT_SLACK)``)
+    down to internal tangency (``d >= |R_i - R_j| - NEST_SLACK min(R_i, R_j)``): a circle
+    nested a hair inside another gets a forced lens there, which closes the hair-thin
+    crescent between them (sound) and keeps point location away from it.  Concentric and
+    other clearly nested pairs do not cross; :mod:`.nesting` places them.
+    """
+    c, rad = circles.centers, circles.radii
+    if frame.uniform:
+        R = frame.R
+        pairs = cKDTree(c).query_pairs(2 * R * (1 + TANGENT_SLACK), output_type="ndarray")
+    else:
+        reach = 2 * float(rad.max()) * (1 + TANGENT_SLACK)
+        pairs = cKDTree(c).query_pairs(reach, output_type="ndarray")
+        if len(pairs):
+            ri, rj = rad[pairs[:, 0]], rad[pairs[:, 1]]
+            d = np.hypot(*(c[pairs[:, 1]] - c[pairs[:, 0]]).T)
+            cross = (d <= (ri + rj) * (1 + TANGENT_SLACK)) & (
+                d >= np.abs(ri - rj) - NEST_SLACK * np.minimum(ri, rj)
+            )
+            pairs = pairs[cross & (d > 0)]
+    if len(pairs) == 0:
+        return np.empty((0, 2)), np.empty((0, 2), int)
+    ci, cj = c[pairs[:, 0]], c[pairs[:, 1]]
+    ri, rj = rad[pairs[:, 0]], rad[pairs[:, 1]]
+    d_vec = cj - ci
+    d = np.hypot(d_vec[:, 0], d_vec[:, 1])
+    perp = np.stack([-d_vec[:, 1], d_vec[:, 0]], axis=1) / d[:, None]
+    # equal radii: the midpoint and half chord of today
+    h = np.sqrt(np.maximum(ri * ri - 0.25 * d * d, 0.0))
+    base = 0.5 * (ci + cj)
+    unequal = ri != rj
+    if unequal.any():
+        u = d_vec[unequal] / d[unequal, None]
+        r_i, r_j, d_u = ri[unequal], rj[unequal], d[unequal]
+        a_i = (d_u * d_u + (r_i - r_j) * (r_i + r_j)) / (2 * d_u)
+        a_i = np.clip(a_i, -r_i, r_i)
+        h[unequal] = np.sqrt(np.maximum(r_i * r_i - a_i * a_i, 0.0))
+        base[unequal] = ci[unequal] + u * a_i[:, None]
+    h = np.maximum(h, MIN_HALF_CHORD * np.minimum(ri, rj))
+    p1 = base + perp * h[:, None]
+    p2 = base - perp * h[:, None]
+    return np.vstack([p1, p2]), np.concatenate([pairs, pairs])
+
+
 def _circle_segment_hits(
     R: float, circles: Circles, walls: Walls
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -87,14 +119,15 @@ def _circle_segment_hits(
     a, b, c = walls.seg_a, walls.seg_b, circles.centers
     if len(a) == 0:
         return np.empty((0, 2)), np.empty(0, int), np.empty(0, int), np.empty(0)
-    # candidate pairs: circle centre within R of the segment's bounding box
-    lo = np.minimum(a, b) - R * (1 + TANGENT_SLACK)
-    hi = np.maximum(a, b) + R * (1 + TANGENT_SLACK)
+    # candidate pairs: circle centre within its radius of the segment's bounding box
+    reach = (circles.radii * (1 + TANGENT_SLACK))[:, None, None]
+    lo = np.minimum(a, b)[None, :, :] - reach
+    hi = np.maximum(a, b)[None, :, :] + reach
     inside = (
-        (c[:, None, 0] >= lo[None, :, 0])
-        & (c[:, None, 0] <= hi[None, :, 0])
-        & (c[:, None, 1] >= lo[None, :, 1])
-        & (c[:, None, 1] <= hi[None, :, 1])
+        (c[:, None, 0] >= lo[:, :, 0])
+        & (c[:, None, 0] <= hi[:, :, 0])
+        & (c[:, None, 1] >= lo[:, :, 1])
+        & (c[:, None, 1] <= hi[:, :, 1])
     )
     ci, si = np.nonzero(inside)
     if len(ci) == 0:
@@ -106,9 +139,10 @@ def _circle_segment_hits(
     t0 = np.einsum("ij,ij->i", C - A, u)  # foot of the perpendicular, in length units
     foot = A + u * t0[:, None]
     dist = np.hypot(C[:, 0] - foot[:, 0], C[:, 1] - foot[:, 1])
-    near = dist <= R * (1 + TANGENT_SLACK)
-    h = np.sqrt(np.maximum(R * R - dist * dist, 0.0))
-    h = np.maximum(h, MIN_HALF_CHORD * R)
+    Rc = circles.radii[ci]
+    near = dist <= Rc * (1 + TANGENT_SLACK)
+    h = np.sqrt(np.maximum(Rc * Rc - dist * dist, 0.0))
+    h = np.maximum(h, MIN_HALF_CHORD * Rc)
     out_p, out_c, out_s, out_t = [], [], [], []
     slack = SNAP * R
     for sign in (-1.0, 1.0):
@@ -129,7 +163,7 @@ def _circle_segment_hits(
 
 def split_edges(frame: Frame, circles: Circles, walls: Walls, verts: Vertices) -> Edges:
     """Arcs between consecutive vertices on each circle (kept if inside C) and wall pieces."""
-    R = frame.R
+    rad = circles.radii
     cx, cy = circles.centers[:, 0], circles.centers[:, 1]
     m = len(circles.centers)
     vx, vy = verts.vx, verts.vy
@@ -147,7 +181,7 @@ def split_edges(frame: Frame, circles: Circles, walls: Walls, verts: Vertices) -
     lonely = np.setdiff1d(np.arange(m), circ)
     if len(lonely):
         new_ids = np.arange(len(vx), len(vx) + len(lonely))
-        vx = np.concatenate([vx, cx[lonely] + R])
+        vx = np.concatenate([vx, cx[lonely] + rad[lonely]])
         vy = np.concatenate([vy, cy[lonely]])
         circ = np.concatenate([circ, lonely])
         vids = np.concatenate([vids, new_ids])
@@ -168,8 +202,8 @@ def split_edges(frame: Frame, circles: Circles, walls: Walls, verts: Vertices) -
     a1 = np.where(single, a0 + TWO_PI, a1)
     # keep arcs whose midpoint lies inside the free space
     mid = 0.5 * (a0 + a1)
-    mx = cx[circ] + R * np.cos(mid)
-    my = cy[circ] + R * np.sin(mid)
+    mx = cx[circ] + rad[circ] * np.cos(mid)
+    my = cy[circ] + rad[circ] * np.sin(mid)
     inside = shapely.contains_xy(frame.free, mx, my)
     arc_u = vids[inside]
     arc_v = vids[nxt][inside]
