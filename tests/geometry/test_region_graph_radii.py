@@ -131,8 +131,8 @@ def mixed_case(seed: int, spread: tuple[float, float], mover: str):
     rng = np.random.default_rng(seed)
     inner = free.buffer(-1e-6 * r)
 
-    def add(p, rp) -> None:
-        if inner.contains(Point(*p)):
+    def add(p, rp, on_wall: bool = False) -> None:
+        if on_wall or inner.contains(Point(*p)):
             poses.append(np.asarray(p, float))
             pose_radii.append(float(rp))
 
@@ -158,8 +158,8 @@ def mixed_case(seed: int, spread: tuple[float, float], mover: str):
         add(c + dist * unit(), rp)
     # a pose whose moving disc touches a wall, one whose obstacle circle touches it
     x0, y0, x1, _ = free.bounds
-    add((rng.uniform(x0 + 3 * hi, x1 - 3 * hi), y0), lo)
-    add((rng.uniform(x0 + 3 * hi, x1 - 3 * hi), y0 + (r + hi) * (1 + INFLATION)), hi)
+    add((x0 + (x1 - x0) * rng.uniform(0.2, 0.8), y0), lo, on_wall=True)
+    add((x0 + (x1 - x0) * rng.uniform(0.2, 0.8), y0 + (r + hi) * (1 + INFLATION)), hi)
     return free, np.asarray(poses), r, pose_radii, m, inst.n
 
 
@@ -190,9 +190,12 @@ def test_mixed_radius_queries_agree_with_exact_reference(seed, spread, mover) ->
     assert sound_checked >= 10
 
 
-@pytest.mark.parametrize(("seed", "spread"), [(0, (0.5, 1.5)), (1, (0.2, 1.0))])
-def test_mixed_radius_labels_are_exact_and_faces_tile_the_free_space(seed, spread) -> None:
-    free, poses, r, pose_radii, _, _ = mixed_case(seed, spread, "small")
+@pytest.mark.parametrize(
+    ("seed", "spread", "mover"),
+    [(0, (0.5, 1.5), "small"), (1, (0.2, 1.0), "small"), (2, (0.2, 1.0), "large")],
+)
+def test_mixed_radius_labels_are_exact_and_faces_tile_the_free_space(seed, spread, mover):
+    free, poses, r, pose_radii, _, _ = mixed_case(seed, spread, mover)
     g = RegionGraph.build(free, poses, r, pose_radii=pose_radii)
     check_exact_labels(g, poses, pose_radii)
     total = sum(g.face_polygon(f).area for f in range(g.n_faces))
@@ -324,6 +327,20 @@ def test_a_small_disc_touching_a_big_one_can_part() -> None:
     poses[0] = (6.0, 1.0 + 1e-3)
     g2 = RegionGraph.build(free, poses, r, pose_radii=radii)
     assert g2.touch[0] == 0 and not g2.query(0, 2, 1 << 1).ok
+
+
+def test_poses_where_the_moving_disc_does_not_fit_are_on_no_face() -> None:
+    """A small disc's pose by the wall lies outside the big moving disc's free space: it is
+    on no face (so it seeds no label), and queries from or to it fail."""
+    big = 2.0
+    free = box(big, big, 20 - big, 20 - big)
+    poses = np.array([[1.0, 10.0], [10.0, 10.0], [16.0, 16.0], [19.0, 4.0]])
+    radii = [1.0, 1.0, big, 1.0]
+    g = RegionGraph.build(free, poses, big, pose_radii=radii)
+    assert g.pose_face[0] == -1 and g.pose_face[3] == -1 and g.pose_face[1] >= 0
+    assert not g.query(0, 2, 0).ok and not g.query(2, 0, 0).ok
+    assert g.query(1, 2, 0).ok
+    check_exact_labels(g, poses, radii)
 
 
 def test_bad_pose_radii_are_refused() -> None:

@@ -88,7 +88,11 @@ class FaceLocator:
         return face.tolist()
 
     def locate_poses(self) -> list[int]:
-        """Face of every pose centre (centres on the wall are nudged inwards first)."""
+        """Face of every pose centre (centres on the wall are nudged inwards first).
+
+        A centre outside the free space (a smaller disc's pose by a wall, where the moving
+        disc does not fit) is on no face (-1): it must not seed the labels either.
+        """
         frame = self.frame
         pts = frame.poses.copy()
         nudge = 1e-7 * frame.r
@@ -101,7 +105,11 @@ class FaceLocator:
                 pts[i] = (q.x, q.y)
         frame.deadline.check()
         own = self.circles.radii[self.circles.circle_of_pose]
-        return self.locate(pts, own if not frame.uniform else np.full(len(pts), frame.R))
+        faces = self.locate(pts, own if not frame.uniform else np.full(len(pts), frame.R))
+        outside = (bd >= nudge) & ~shapely.contains_xy(frame.free, pts[:, 0], pts[:, 1])
+        for i in np.flatnonzero(outside).tolist():
+            faces[i] = -1
+        return faces
 
     def escape_candidates(self, p: int, hit: int) -> list[int]:
         """Faces reached from pose ``p`` by a short straight step that leaves, exactly, every
