@@ -117,11 +117,11 @@ def check_exact_labels(g: RegionGraph, poses, pose_radii) -> None:
         assert g.labels[f] == sum(1 << int(i) for i in np.flatnonzero(d < big))
 
 
-def mixed_case(seed: int, spread: tuple[float, float], mover: str):
+def mixed_case(seed: int, spread: tuple[float, float], mover: str, n: int = 12):
     """A mixed-radius instance's poses for its smallest or largest disc, plus buffers made to
     hit the degeneracies: obstacle circles nearly tangent (outside and nested inside each
     other), concentric, one tangent to a wall, a pose on the wall, a pose touching a disc."""
-    inst = generate_instance(12, 0.2, seed=seed, radii_spread=spread)
+    inst = generate_instance(n, 0.2, seed=seed, radii_spread=spread)
     radii = np.asarray(inst.radii)
     m = int(np.argmin(radii) if mover == "small" else np.argmax(radii))
     r = float(radii[m])
