@@ -100,7 +100,11 @@ def merge_circles(frame: Frame) -> Circles:
     radii = np.full(len(uniq), -np.inf)
     np.maximum.at(radii, inverse, frame.radii)
     return Circles(
-        centers=frame.poses[first], radii=radii, circle_of_pose=inverse, circle_mask=masks
+        centers=frame.poses[first],
+        radii=radii,
+        circle_of_pose=inverse,
+        circle_mask=masks,
+        common=frame.R if frame.uniform else None,
     )
 
 

@@ -54,7 +54,7 @@ class FaceLocator:
         pc_c = np.fromiter((c for cs in near_c for c in cs), np.int64, int(lens.sum()))
         # only circles that the leftward ray can meet: |dy| < R_c and reaching left of x0
         cc = centers[pc_c]
-        rc = circles.radii[pc_c]
+        rc = circles.radius_of(pc_c)
         live = (np.abs(cc[:, 1] - pts[pc_o, 1]) < rc) & (cc[:, 0] - rc < pts[pc_o, 0])
         pc_o, pc_c = pc_o[live], pc_c[live]
         n_arcs = counts[pc_c]

@@ -13,6 +13,9 @@ import numpy as np
 from rearrange.geometry.region_graph.constants import SNAP, TWO_PI
 from rearrange.geometry.region_graph.records import Circles, Edges, Frame, HalfEdges
 
+#: Rays of several components are shot together, up to about this many (ray, edge) pairs.
+PAIRS_PER_BATCH = 200_000
+
 
 def nest_components(
     frame: Frame,
@@ -29,27 +32,30 @@ def nest_components(
 
     A ray shot towards -x from the component's leftmost point hits either a bounded face
     (positive cycle), the outer cycle of another component (then the parent of that
-    component), or nothing (the unbounded face).
+    component), or nothing (the unbounded face).  The rays are shot in vectorised batches.
     """
     edge_comp = vcomp[edges.e_u]
+    comps = cyc_comp[neg]
+    x0 = np.empty(len(neg))
+    y0 = np.empty(len(neg))
+    for k, comp in enumerate(comps.tolist()):
+        x0[k], y0[k] = leftmost_point(circles, edges, np.flatnonzero(edge_comp == comp))
+    # all rays in batches of about PAIRS_PER_BATCH (origin, edge of another component)
+    # pairs: per origin the same candidates in the same order as one ray at a time
+    n_e = len(edge_comp)
+    step = max(1, PAIRS_PER_BATCH // max(n_e, 1))
+    hit = np.empty(len(neg), np.int64)
+    for lo in range(0, len(neg), step):
+        frame.deadline.check()
+        k = np.arange(lo, min(lo + step, len(neg)))
+        pair_o = np.repeat(np.arange(len(k)), n_e)
+        pair_e = np.tile(np.arange(n_e), len(k))
+        other = edge_comp[pair_e] != comps[k][pair_o]
+        hit[k] = shoot_left(
+            frame.R, circles, edges, half, x0[k], y0[k], pair_o[other], pair_e[other]
+        )
     ref: dict[int, tuple[str, int]] = {}
-    for k, cyc_id in enumerate(neg.tolist()):
-        if k % 16 == 0:
-            frame.deadline.check()
-        comp = cyc_comp[cyc_id]
-        mine = edge_comp == comp
-        x0, y0 = leftmost_point(circles, edges, np.flatnonzero(mine))
-        others = np.flatnonzero(~mine)
-        he = shoot_left(
-            frame.R,
-            circles,
-            edges,
-            half,
-            np.array([x0]),
-            np.array([y0]),
-            np.zeros(len(others), np.int64),
-            others,
-        )[0]
+    for cyc_id, he in zip(neg.tolist(), hit.tolist(), strict=True):
         if he < 0:
             ref[cyc_id] = ("face", -1)
         elif cyc_face[he_cycle[he]] >= 0:
@@ -128,7 +134,7 @@ def shoot_left(
     if a.any():
         ea = pair_e[a]
         c = circles.centers[circ[a]]
-        Rc = circles.radii[circ[a]]
+        Rc = circles.radius_of(circ[a])
         dy = Y0[a] - c[:, 1]
         dx = np.sqrt(np.maximum(Rc * Rc - dy * dy, 0.0))
         live = np.abs(dy) < Rc * (1 - 1e-12)

@@ -48,6 +48,13 @@ class Circles:
     radii: np.ndarray  # (C,) the largest circle radius of its poses
     circle_of_pose: np.ndarray  # (P,) circle index of every pose
     circle_mask: list[int]  # per circle, the bit mask of its poses
+    #: the radius every circle has when uniform (``None`` otherwise): a scalar is cheaper
+    #: than gathering ``radii`` per candidate, and the same numbers
+    common: float | None = None
+
+    def radius_of(self, which: np.ndarray) -> np.ndarray | float:
+        """The radii of the circles ``which`` (the common scalar when uniform)."""
+        return self.common if self.common is not None else self.radii[which]
 
 
 @dataclass(frozen=True)
