@@ -1,8 +1,10 @@
 """Second stage: circles and walls -> vertices (snapped intersections) and edges (arcs, walls).
 
 Near-tangent circle/circle and circle/wall pairs are resolved towards *overlap* (a forced
-tiny lens of half-width ``MIN_HALF_CHORD * R``), which can only close passages, never open
-one; vertices closer than ``SNAP * R`` are merged.
+tiny lens of half-width ``MIN_HALF_CHORD`` times the smaller radius), which can only close
+passages, never open one; so are circles nested a hair inside larger ones (``NEST_SLACK``).
+Each circle has its own radius; vertices closer than ``SNAP * R`` (``R`` the smallest
+radius) are merged.
 """
 
 from __future__ import annotations
@@ -73,6 +75,11 @@ def _circle_circle_points(frame: Frame, circles: Circles) -> tuple[np.ndarray, n
     nested a hair inside another gets a forced lens there, which closes the hair-thin
     crescent between them (sound) and keeps point location away from it.  Concentric and
     other clearly nested pairs do not cross; :mod:`.nesting` places them.
+
+    References
+    ----------
+    P. Bourke, "Intersection of two circles", 1997 (the radical-line construction),
+    https://paulbourke.net/geometry/circlesphere/
     """
     c, rad = circles.centers, circles.radii
     if frame.uniform:
