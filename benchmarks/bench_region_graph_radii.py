@@ -48,28 +48,34 @@ def snapped(radii: np.ndarray, levels: int | None) -> np.ndarray:
     return out
 
 
-def build_all(inst, radii: np.ndarray, repeats: int) -> tuple[float, int]:
-    """Median time to build one graph per distinct radius; the number of graphs."""
+def build_all(inst, radii: np.ndarray, repeats: int) -> tuple[float, int, float]:
+    """Median time to build one graph per distinct radius; the number of graphs; their
+    mean number of faces."""
     poses = inst.poses()
     pose_radii = np.concatenate([radii, radii])
     movers = sorted(set(radii.tolist()))
     times = []
+    faces = 0
     for _ in range(repeats):
         t = time.perf_counter()
         for r in movers:
-            RegionGraph.build(inst.free_space_for(r), poses, r, pose_radii=pose_radii)
+            g = RegionGraph.build(inst.free_space_for(r), poses, r, pose_radii=pose_radii)
+            faces += g.n_faces
         times.append(time.perf_counter() - t)
-    return statistics.median(times), len(movers)
+    return statistics.median(times), len(movers), faces / (repeats * len(movers))
 
 
 def distinct_radii(instances: int, repeats: int) -> None:
     warm = generate_instance(30, 0.2, seed=0, radii_spread=(0.5, 1.5))
     build_all(warm, np.asarray(warm.radii), 1)  # imports and caches out of the timings
     print("n = 30, D = 0.2, radii spread 0.5-1.5, one graph per distinct radius")
-    print(f"{'radii':>6} {'graphs':>6} {'total ms':>9} {'ms/graph':>9} {'vs uniform':>10}")
+    print(
+        f"{'radii':>6} {'graphs':>6} {'faces':>6} {'total ms':>9} {'ms/graph':>9} "
+        f"{'vs uniform':>10} {'us/face':>8}"
+    )
     base = None
     for levels in (1, 2, 5, None):
-        totals, per = [], []
+        totals, per, faces = [], [], []
         for s in range(instances):
             if levels == 1:
                 inst = generate_instance(30, 0.2, seed=s)
@@ -77,13 +83,18 @@ def distinct_radii(instances: int, repeats: int) -> None:
             else:
                 inst = generate_instance(30, 0.2, seed=s, radii_spread=(0.5, 1.5))
                 radii = snapped(np.asarray(inst.radii), levels)
-            t, k = build_all(inst, radii, repeats)
+            t, k, f = build_all(inst, radii, repeats)
             totals.append(t)
             per.append(t / k)
+            faces.append(f)
         tot, pg = statistics.median(totals), statistics.median(per)
+        fm = statistics.median(faces)
         base = base or pg
         name = "all" if levels is None else str(levels)
-        print(f"{name:>6} {k:>6} {tot * 1e3:>9.2f} {pg * 1e3:>9.2f} {pg / base:>10.2f}")
+        print(
+            f"{name:>6} {k:>6} {fm:>6.0f} {tot * 1e3:>9.2f} {pg * 1e3:>9.2f} "
+            f"{pg / base:>10.2f} {pg / fm * 1e6:>8.1f}"
+        )
 
 
 def load_before(src: Path):
