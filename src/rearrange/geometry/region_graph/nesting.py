@@ -11,12 +11,15 @@ import math
 import numpy as np
 
 from rearrange.geometry.region_graph.constants import SNAP, TWO_PI
-from rearrange.geometry.region_graph.records import Edges, Frame, HalfEdges
+from rearrange.geometry.region_graph.records import Circles, Edges, Frame, HalfEdges
+
+#: Rays of several components are shot together, up to about this many (ray, edge) pairs.
+PAIRS_PER_BATCH = 200_000
 
 
 def nest_components(
     frame: Frame,
-    centers: np.ndarray,
+    circles: Circles,
     edges: Edges,
     half: HalfEdges,
     he_cycle: np.ndarray,
@@ -29,27 +32,30 @@ def nest_components(
 
     A ray shot towards -x from the component's leftmost point hits either a bounded face
     (positive cycle), the outer cycle of another component (then the parent of that
-    component), or nothing (the unbounded face).
+    component), or nothing (the unbounded face).  The rays are shot in vectorised batches.
     """
     edge_comp = vcomp[edges.e_u]
+    comps = cyc_comp[neg]
+    x0 = np.empty(len(neg))
+    y0 = np.empty(len(neg))
+    for k, comp in enumerate(comps.tolist()):
+        x0[k], y0[k] = leftmost_point(circles, edges, np.flatnonzero(edge_comp == comp))
+    # all rays in batches of about PAIRS_PER_BATCH (origin, edge of another component)
+    # pairs: per origin the same candidates in the same order as one ray at a time
+    n_e = len(edge_comp)
+    step = max(1, PAIRS_PER_BATCH // max(n_e, 1))
+    hit = np.empty(len(neg), np.int64)
+    for lo in range(0, len(neg), step):
+        frame.deadline.check()
+        k = np.arange(lo, min(lo + step, len(neg)))
+        pair_o = np.repeat(np.arange(len(k)), n_e)
+        pair_e = np.tile(np.arange(n_e), len(k))
+        other = edge_comp[pair_e] != comps[k][pair_o]
+        hit[k] = shoot_left(
+            frame.R, circles, edges, half, x0[k], y0[k], pair_o[other], pair_e[other]
+        )
     ref: dict[int, tuple[str, int]] = {}
-    for k, cyc_id in enumerate(neg.tolist()):
-        if k % 16 == 0:
-            frame.deadline.check()
-        comp = cyc_comp[cyc_id]
-        mine = edge_comp == comp
-        x0, y0 = leftmost_point(frame.R, centers, edges, np.flatnonzero(mine))
-        others = np.flatnonzero(~mine)
-        he = shoot_left(
-            frame.R,
-            centers,
-            edges,
-            half,
-            np.array([x0]),
-            np.array([y0]),
-            np.zeros(len(others), np.int64),
-            others,
-        )[0]
+    for cyc_id, he in zip(neg.tolist(), hit.tolist(), strict=True):
         if he < 0:
             ref[cyc_id] = ("face", -1)
         elif cyc_face[he_cycle[he]] >= 0:
@@ -67,9 +73,7 @@ def nest_components(
         cyc_face[cid] = resolve(cid)
 
 
-def leftmost_point(
-    R: float, centers: np.ndarray, edges: Edges, which: np.ndarray
-) -> tuple[float, float]:
+def leftmost_point(circles: Circles, edges: Edges, which: np.ndarray) -> tuple[float, float]:
     """The leftmost point of the edges ``which`` (arcs may reach past their end vertices)."""
     e_u, e_v = edges.e_u[which], edges.e_v[which]
     xs = [edges.vx[e_u], edges.vx[e_v]]
@@ -79,8 +83,9 @@ def leftmost_point(
         t0, t1 = edges.e_t0[arcs], edges.e_t1[arcs]
         target = np.where(t0 <= math.pi, math.pi, 3 * math.pi)
         spans = (t0 <= target) & (target <= t1)
-        c = centers[edges.e_circle[arcs[spans]]]
-        xs.append(c[:, 0] - R)
+        k = edges.e_circle[arcs[spans]]
+        c = circles.centers[k]
+        xs.append(c[:, 0] - circles.radii[k])
         ys.append(c[:, 1])
     x = np.concatenate(xs)
     y = np.concatenate(ys)
@@ -90,7 +95,7 @@ def leftmost_point(
 
 def shoot_left(
     R: float,
-    centers: np.ndarray,
+    circles: Circles,
     edges: Edges,
     half: HalfEdges,
     x0: np.ndarray,
@@ -100,7 +105,8 @@ def shoot_left(
 ) -> np.ndarray:
     """For rays from ``(x0[k], y0[k])`` towards -x, the half-edge first hit.
 
-    Only the candidate edges ``pair_e`` of origin ``pair_o`` are tested.  Returns, per
+    Only the candidate edges ``pair_e`` of origin ``pair_o`` are tested; ``R`` (the smallest
+    circle radius) scales the tolerance, each arc is met at its own circle's radius.  Returns, per
     origin, the hit half-edge that has the ray's origin on its left (-1: no hit).  A hit
     on a vertex is resolved by the angular wedge at that vertex.
     """
@@ -127,10 +133,11 @@ def shoot_left(
     a = ~w
     if a.any():
         ea = pair_e[a]
-        c = centers[circ[a]]
+        c = circles.centers[circ[a]]
+        Rc = circles.radius_of(circ[a])
         dy = Y0[a] - c[:, 1]
-        dx = np.sqrt(np.maximum(R * R - dy * dy, 0.0))
-        live = np.abs(dy) < R * (1 - 1e-12)
+        dx = np.sqrt(np.maximum(Rc * Rc - dy * dy, 0.0))
+        live = np.abs(dy) < Rc * (1 - 1e-12)
         t0, t1 = edges.e_t0[ea], edges.e_t1[ea]
         for sign in (-1.0, 1.0):
             xh = c[:, 0] + sign * dx
