@@ -2,6 +2,12 @@
 
 Pose indices are shared by every planner: object ``i`` starts at pose ``i`` and ends at pose
 ``n + i``; poses ``2n ..`` are candidate buffers (the instance's own, then any sampled ones).
+
+Discs of different sizes get one region graph per distinct radius, built on demand and cached
+(:meth:`Problem.graph_for_radius`, :meth:`Problem.graph_for`); :meth:`Problem.graph` is then a
+:class:`~rearrange.radius_graphs.RadiusGraphs` that answers each query in the moving disc's
+graph (see that module for the obstacle radius of each pose).  A uniform instance keeps its
+one region graph, the very object and answers of before.
 """
 
 from __future__ import annotations
@@ -13,10 +19,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rearrange.deadline import Deadline
-from rearrange.instance import Instance, MixedRadiiError
+from rearrange.instance import Instance
 
 if TYPE_CHECKING:
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.radius_graphs import RadiusGraphs
 
 
 @dataclass(frozen=True)
@@ -47,6 +54,8 @@ class Problem:
         extra = np.empty((0, 2)) if extra_buffers is None else np.asarray(extra_buffers, float)
         self.poses = np.vstack([instance.poses(), extra.reshape(-1, 2)])
         self._graph: RegionGraph | None = None
+        self._radius_graphs: RadiusGraphs | None = None
+        self._by_radius: dict[float, RegionGraph] = {}
 
     # ------------------------------------------------------------------ pose indexing
     def start_pose(self, obj: int) -> int:
@@ -74,22 +83,100 @@ class Problem:
         """Bit mask of all goal poses."""
         return ((1 << self.n) - 1) << self.n
 
+    # ------------------------------------------------------------------ disc sizes
+    @property
+    def mixed(self) -> bool:
+        """Whether the discs differ in size (one region graph per radius)."""
+        return self.instance.radius is None
+
+    @cached_property
+    def disc_radii(self) -> np.ndarray:
+        """Radius of disc ``i`` at index ``i``."""
+        return np.asarray(self.instance.radii, dtype=float)
+
+    @cached_property
+    def pose_radii(self) -> np.ndarray:
+        """Obstacle radius of each pose: ``r_i`` for disc ``i``'s start and goal, the largest
+        radius for a buffer (every disc that stands there lies within it)."""
+        r = self.disc_radii
+        buffers = np.full(self.n_poses - 2 * self.n, float(r.max()))
+        return np.concatenate([r, r, buffers])
+
+    @cached_property
+    def radius_classes(self) -> tuple[float, ...]:
+        """The distinct disc radii, increasing."""
+        return tuple(sorted({float(r) for r in self.disc_radii}))
+
+    @cached_property
+    def disc_class(self) -> tuple[int, ...]:
+        """``disc_class[i]``: the index of disc ``i``'s radius in :attr:`radius_classes`."""
+        index = {r: k for k, r in enumerate(self.radius_classes)}
+        return tuple(index[float(r)] for r in self.disc_radii)
+
     # ------------------------------------------------------------------ region graph
-    def graph(self, deadline: Deadline | None = None) -> RegionGraph:
-        """The region graph over every pose, built once (polling ``deadline`` while building)."""
+    def graph(self, deadline: Deadline | None = None) -> RegionGraph | RadiusGraphs:
+        """The region graph over every pose, built once (polling ``deadline`` while building).
+
+        Discs of different sizes: the :class:`~rearrange.radius_graphs.RadiusGraphs` of the
+        problem, with the graph of every radius of a disc that must move built now.
+        """
+        if self.mixed:
+            if self._radius_graphs is None:
+                from rearrange.radius_graphs import RadiusGraphs
+
+                self._radius_graphs = RadiusGraphs(self)
+            static = self.static_objects()
+            moving = [i for i in range(self.n) if i not in static]
+            self._radius_graphs.build_all(moving, deadline)
+            return self._radius_graphs
         if self._graph is None:
             from rearrange.geometry.region_graph import RegionGraph
-
-            if self.instance.radius is None:
-                raise MixedRadiiError(
-                    "region graphs of discs of different sizes are not built yet: "
-                    "give every disc one radius"
-                )
 
             self._graph = RegionGraph.build(
                 self.instance.free_space, self.poses, self.instance.radius, deadline=deadline
             )
         return self._graph
+
+    def graph_for_radius(self, r: float, deadline: Deadline | None = None) -> RegionGraph:
+        """The region graph of a moving disc of radius ``r`` (a radius of the discs).
+
+        Its free space is the workspace eroded by ``r``; pose ``p``'s circle has radius
+        ``r + pose_radii[p]``.  Built once per radius.  A uniform problem: :meth:`graph`.
+        """
+        r = float(r)
+        if not self.mixed:
+            if r != self.instance.radius:
+                raise ValueError(
+                    f"no disc has radius {r:g} (every disc has radius {self.instance.radius:g})"
+                )
+            return self.graph(deadline)  # type: ignore[return-value]
+        if r not in self.radius_classes:
+            raise ValueError(f"no disc has radius {r:g}")
+        graph = self._by_radius.get(r)
+        if graph is None:
+            from rearrange.geometry.region_graph import RegionGraph
+
+            graph = RegionGraph.build(
+                self.instance.free_space_for(r),
+                self.poses,
+                r,
+                deadline=deadline,
+                pose_radii=self.pose_radii,
+            )
+            self._by_radius[r] = graph
+        return graph
+
+    def graph_for(self, obj: int, deadline: Deadline | None = None) -> RegionGraph:
+        """The region graph of disc ``obj``'s radius (a uniform problem: :meth:`graph`)."""
+        if not self.mixed:
+            return self.graph(deadline)  # type: ignore[return-value]
+        return self.graph_for_radius(float(self.disc_radii[obj]), deadline)
+
+    def built_graphs(self) -> list[RegionGraph]:
+        """The region graphs built so far (by increasing radius)."""
+        if not self.mixed:
+            return [] if self._graph is None else [self._graph]
+        return [self._by_radius[r] for r in sorted(self._by_radius)]
 
     # ------------------------------------------------------------------ pose helpers
     def static_objects(self) -> set[int]:

@@ -33,6 +33,7 @@ from pydantic import Field
 
 from rearrange.instance import (
     INSTANCE_FORMAT,
+    INSTANCE_FORMAT_RADII,
     Instance,
     InstanceError,
     PolygonWorkspace,
@@ -104,8 +105,12 @@ class Normalization:
 
     @classmethod
     def of(cls, instance: Instance) -> Normalization:
-        """Normalise ``instance``; raises :class:`InstanceError` if doubles cannot hold it."""
-        r = float(instance.radius)
+        """Normalise ``instance``; raises :class:`InstanceError` if doubles cannot hold it.
+
+        With discs of different sizes the smallest radius sets the scale and the limits (the
+        tolerances of the smallest disc are the finest the geometry needs).
+        """
+        r = float(min(instance.radii))  # type: ignore[arg-type]
         x0, y0, x1, y1 = instance.workspace_polygon.bounds
         with np.errstate(over="ignore"):
             span = max(x1 - x0, y1 - y0) / r
@@ -196,9 +201,9 @@ class Normalization:
                 holes=[self.to_normalized(h) for h in ws.holes],
             )
         return NormalizedInstance.model_construct(
-            format=INSTANCE_FORMAT,
+            format=INSTANCE_FORMAT if orig.radius is not None else INSTANCE_FORMAT_RADII,
             workspace=workspace,
-            radius=orig.radius / s,
+            radius=None if orig.radius is None else orig.radius / s,
             radii=tuple(r / s for r in orig.radii),
             starts=self.to_normalized(orig.starts),
             goals=self.to_normalized(orig.goals),

@@ -1,5 +1,9 @@
 """Polygons that contain the ``2r``-discs around obstacle centres, coarse or refined.
 
+With discs of different sizes each obstacle circle has its own radius ``r + r_j`` (the moving
+disc's radius plus the standing disc's, :attr:`DiscPolygons.obstacle_R`); every rule below then
+holds per circle, in units of that circle's radius.
+
 Coarse polygons are 16-gons (overshoot 1.96 %).  Refined ones keep that resolution only where
 a circle is farther than ``NEAR * 2r`` from every other circle and wall (there the overshoot
 cannot close a passage) and use 64 segments per quarter circle elsewhere (vertex radius
@@ -32,31 +36,40 @@ NEAR = 0.08
 class DiscPolygons:
     """The containing polygons of one path query's obstacles."""
 
-    R: float  # obstacle disc radius 2r
+    R: float  # obstacle disc radius 2r (the largest, with discs of different sizes)
     s: Point  # start and goal of the move: they get exact tangents
     g: Point
     obstacles: np.ndarray  # every obstacle centre (refinement looks at all of them)
     free_space: shapely.Geometry
     rectangle: bool  # the free space is an axis-aligned rectangle
+    #: each obstacle's circle radius ``r + r_j`` (``None``: ``R`` for every obstacle)
+    obstacle_R: np.ndarray | None = None
 
-    def polygons(self, centres: np.ndarray, refined: bool) -> np.ndarray:
-        """Containing polygons of the ``2r``-discs around ``centres``.
+    def radii_of(self, sel: np.ndarray) -> np.ndarray:
+        """The circle radii of the obstacles ``sel`` (indices into :attr:`obstacles`)."""
+        if self.obstacle_R is None:
+            return np.full(len(sel), self.R)
+        return self.obstacle_R[sel]
+
+    def polygons(self, sel: np.ndarray, refined: bool) -> np.ndarray:
+        """Containing polygons of the discs around the obstacles ``sel`` (indices).
 
         Coarse: every ``COARSE_STEP``-th fine tangent direction.  Refined: plus every fine
         direction near another circle or a wall.  Always: a tangent exactly towards the start
         and goal for every polygon that could contain them.
         """
+        centres = self.obstacles[sel]
+        radii = self.radii_of(sel)
         k = len(centres)
-        R = self.R
         keep = np.zeros((k, FINE), dtype=bool)
         keep[:, ::COARSE_STEP] = True
         if refined:
-            keep |= self.refine_mask(centres)
+            keep |= self.refine_mask(centres, radii)
         rows, cols = np.nonzero(keep)
         step = 2.0 * math.pi / FINE
         angles = cols * step
         # tangents towards the endpoints
-        reach = R / math.cos(math.pi / (FINE / COARSE_STEP))
+        reach = radii / math.cos(math.pi / (FINE / COARSE_STEP))
         extra_rows, extra_angles = [], []
         for p in (self.s, self.g):
             d = np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
@@ -70,10 +83,10 @@ class DiscPolygons:
             angles = np.concatenate([angles, np.asarray(extra_angles)])
             order = np.lexsort((angles, rows))
             rows, angles = rows[order], angles[order]
-        return self._polygons_from(centres, rows, angles)
+        return self._polygons_from(centres, radii, rows, angles)
 
     def _polygons_from(
-        self, centres: np.ndarray, rows: np.ndarray, angles: np.ndarray
+        self, centres: np.ndarray, radii: np.ndarray, rows: np.ndarray, angles: np.ndarray
     ) -> np.ndarray:
         """Polygons from tangent angles sorted by (row, angle): one vertex between neighbours."""
         n = len(rows)
@@ -85,17 +98,19 @@ class DiscPolygons:
         gap[last] += 2 * math.pi
         dup = gap <= 1e-12  # a tangent given twice (an endpoint on a grid direction)
         if dup.any():
-            return self._polygons_from(centres, rows[~dup], angles[~dup])
+            return self._polygons_from(centres, radii, rows[~dup], angles[~dup])
         mid = angles + gap / 2
-        rad = self.R / np.cos(gap / 2)
+        rad = radii[rows] / np.cos(gap / 2)
         xy = centres[rows] + rad[:, None] * np.stack([np.cos(mid), np.sin(mid)], axis=1)
         return shapely.polygons(shapely.linearrings(xy, indices=rows))
 
-    def refine_mask(self, centres: np.ndarray) -> np.ndarray:
-        """Fine directions of each circle that come within ``NEAR * 2r`` of something else."""
+    def refine_mask(self, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """Fine directions of each circle that come within ``NEAR`` times its radius of
+        something else (``radii``: the circles' radii)."""
         k = len(centres)
-        R = self.R
+        R = radii  # per circle
         delta = NEAR * R
+        R_all = self.radii_of(np.arange(len(self.obstacles)))
         band_dirs: list[np.ndarray] = []  # direction phi of the other thing, per band
         band_lo: list[np.ndarray] = []  # cos(psi) range of the band
         band_hi: list[np.ndarray] = []
@@ -104,13 +119,19 @@ class DiscPolygons:
         # (j ranges over every obstacle, also those outside this stage's window)
         diff = self.obstacles[None, :, :] - centres[:, None, :]
         dist = np.hypot(diff[..., 0], diff[..., 1])
-        ii, jj = np.nonzero((dist < 2 * R + delta) & (dist > 0))
+        reach = R[:, None] + R_all[None, :] + delta[:, None]
+        ii, jj = np.nonzero((dist < reach) & (dist > 0))
         if len(ii):
             d = dist[ii, jj]
+            Ri, Rj, di = R[ii], R_all[jj], delta[ii]
             band_row.append(ii)
             band_dirs.append(np.arctan2(diff[ii, jj, 1], diff[ii, jj, 0]))
-            band_lo.append((R * R + d * d - (R + delta) ** 2) / (2 * R * d))
-            band_hi.append(d / (2 * R))  # beyond this, the point is covered by disc j
+            band_lo.append((Ri * Ri + d * d - (Rj + di) ** 2) / (2 * Ri * d))
+            # beyond this, the point is covered by disc j
+            if self.obstacle_R is None:
+                band_hi.append(d / (2 * Ri))
+            else:
+                band_hi.append((Ri * Ri + d * d - Rj * Rj) / (2 * Ri * d))
         # wall bands
         if self.rectangle:
             x0, y0, x1, y1 = self.free_space.bounds
@@ -124,8 +145,8 @@ class DiscPolygons:
                 if len(rows):
                     band_row.append(rows)
                     band_dirs.append(np.full(len(rows), phi))
-                    band_lo.append((h[rows] - delta) / R)
-                    band_hi.append(h[rows] / R + 1e-9)
+                    band_lo.append((h[rows] - delta[rows]) / R[rows])
+                    band_hi.append(h[rows] / R[rows] + 1e-9)
         mask = np.zeros((k, FINE), dtype=bool)
         if not self.rectangle:
             # general free space: refine every circle that comes near its boundary entirely

@@ -38,6 +38,9 @@ def find_path(
     goal_xy: Sequence[float],
     obstacles: np.ndarray | Sequence[Sequence[float]],
     guide: Sequence[Sequence[float]] | np.ndarray | None = None,
+    *,
+    radius: float | None = None,
+    obstacle_radii: np.ndarray | Sequence[float] | None = None,
 ) -> list[Point] | None:
     """A collision-free polyline for a disc's centre from ``start_xy`` to ``goal_xy``.
 
@@ -52,14 +55,19 @@ def find_path(
     guide
         Optional polyline the route probably follows (e.g. points of the region graph's face
         walk); it only decides which corridor is tried first, never validity.
+    radius, obstacle_radii
+        Discs of different sizes: the moving disc's radius ``r_i`` and each obstacle's
+        ``r_j``.  The path then keeps ``r_i + r_j`` from obstacle ``j`` and stays in the
+        workspace eroded by ``r_i``.  Default: the instance's one radius for both (an
+        instance whose discs differ needs ``radius``).
 
     Returns
     -------
     list of (x, y) or None
         The polyline (first point exactly ``start_xy``, last exactly ``goal_xy``; at least two
-        points), whose every segment keeps distance ``>= 2r`` from every obstacle centre and
-        stays in the free space; ``None`` when the goal is not reachable (or the start or
-        goal collides).
+        points), whose every segment keeps distance ``>= 2r`` (``r_i + r_j``) from every
+        obstacle centre and stays in the free space; ``None`` when the goal is not reachable
+        (or the start or goal collides).
 
     Examples
     --------
@@ -71,9 +79,10 @@ def find_path(
     >>> find_path(inst, (1, 1), (9, 1), [])  # nothing in the way
     [(1.0, 1.0), (9.0, 1.0)]
     """
+    r, obs_r = _radii(instance, radius, obstacle_radii, len(np.asarray(obstacles).reshape(-1, 2)))
     norm = _normalization(instance)
     if norm is None:
-        return _Context(instance, start_xy, goal_xy, obstacles).solve(guide)
+        return _Context(instance, start_xy, goal_xy, obstacles, r, obs_r).solve(guide)
     # far from the origin, tiny or huge: solve in the exactly normalised frame, map back
     s = _as_point(start_xy, "start_xy")
     g = _as_point(goal_xy, "goal_xy")
@@ -84,12 +93,58 @@ def find_path(
     line = None if guide is None else fwd(np.asarray(guide, dtype=float).reshape(-1, 2))
     ns, ng = fwd([s, g])
     nobs = (obs - np.asarray(norm.origin)) / norm.scale  # the same exact map, vectorised
-    path = _Context(norm.instance, ns, ng, nobs).solve(line)
+    s_ = norm.scale  # a power of two: dividing the radii is exact
+    path = _Context(
+        norm.instance, ns, ng, nobs, r / s_, None if obs_r is None else obs_r / s_
+    ).solve(line)
     if path is None:
         return None
     out = norm.to_original(path)
     out[0], out[-1] = s, g
     return out
+
+
+def _radii(
+    instance: Instance,
+    radius: float | None,
+    obstacle_radii: np.ndarray | Sequence[float] | None,
+    k: int,
+) -> tuple[float, np.ndarray | None]:
+    """The moving disc's radius and the obstacles' (``None``: all the moving disc's)."""
+    if radius is None:
+        if instance.radius is None:
+            raise ValueError("the discs differ in size: give the moving disc's radius")
+        radius = instance.radius
+    r = float(radius)
+    if obstacle_radii is None:
+        if instance.radius is None or r != instance.radius:
+            raise ValueError("the discs differ in size: give the obstacles' radii")
+        return r, None
+    obs_r = np.asarray(obstacle_radii, dtype=float).reshape(-1)
+    if len(obs_r) != k:
+        raise ValueError(f"{len(obs_r)} obstacle radii for {k} obstacles")
+    if instance.radius is not None and r == instance.radius and np.all(obs_r == r):
+        return r, None  # one size after all: exactly the uniform query
+    return r, obs_r
+
+
+#: Free spaces of the discs of different sizes find_path saw last ((id, r) -> (inst, space)).
+_FREE_SPACES: dict[tuple[int, float], tuple[Instance, shapely.Geometry]] = {}
+
+
+def _free_space(instance: Instance, r: float) -> shapely.Geometry:
+    """``instance.free_space_for(r)``, remembered for the last few (instance, radius) pairs."""
+    if instance.radius is not None and r == instance.radius:
+        return instance.free_space
+    key = (id(instance), r)
+    hit = _FREE_SPACES.get(key)
+    if hit is not None and hit[0] is instance:
+        return hit[1]
+    space = instance.free_space_for(r)
+    if len(_FREE_SPACES) >= 32:
+        _FREE_SPACES.pop(next(iter(_FREE_SPACES)))
+    _FREE_SPACES[key] = (instance, space)
+    return space
 
 
 #: Normalisations of the instances find_path saw last (id -> (instance, map or None)).
@@ -119,23 +174,35 @@ class _Context:
         start_xy: Sequence[float],
         goal_xy: Sequence[float],
         obstacles: np.ndarray | Sequence[Sequence[float]],
+        radius: float,
+        obstacle_radii: np.ndarray | None = None,
     ) -> None:
         self.instance = instance
-        self.r = float(instance.radius)
-        self.R = 2.0 * self.r
-        self.s = _as_point(start_xy, "start_xy")
-        self.g = _as_point(goal_xy, "goal_xy")
+        self.r = float(radius)
         obs = np.asarray(obstacles, dtype=float).reshape(-1, 2)
         if not np.all(np.isfinite(obs)):
             raise ValueError("obstacles must be finite (x, y) centres")
         self.obstacles = obs
+        #: each obstacle's circle radius (``2r``, or ``r_i + r_j`` for discs of other sizes)
+        self.obstacle_R: np.ndarray | None = None
+        self.R = 2.0 * self.r
+        if obstacle_radii is not None:
+            self.obstacle_R = self.r + np.asarray(obstacle_radii, dtype=float)
+            if len(obs):
+                self.R = float(self.obstacle_R.max())  # the scale of corridors and steps
+        self.s = _as_point(start_xy, "start_xy")
+        self.g = _as_point(goal_xy, "goal_xy")
         self.eps = _REL_EPS * max(instance.size, self.R)
-        self.free_space = instance.free_space
+        self.free_space = _free_space(instance, self.r)
         self.rectangle = isinstance(instance.workspace, RectangleWorkspace)
         # endpoints this close to a piece of the space are joined to it by a checked segment
         self.snap = max(1e-3 * self.r, 10 * self.eps)
         self._escape_cache: dict[Point, np.ndarray] = {}
-        self.discs = DiscPolygons(self.R, self.s, self.g, obs, self.free_space, self.rectangle)
+        self.discs = DiscPolygons(
+            self.R, self.s, self.g, obs, self.free_space, self.rectangle, self.obstacle_R
+        )
+        #: per obstacle, the clearance a path must keep (its circle's radius)
+        self.clearance = self.discs.radii_of(np.arange(len(obs)))
 
     # ------------------------------------------------------------------ driver
     def solve(self, guide: Sequence[Sequence[float]] | np.ndarray | None) -> list[Point] | None:
@@ -204,8 +271,11 @@ class _Context:
         pts = np.array([self.s, self.g])
         short = 0.0
         if len(self.obstacles):
-            d = np.sqrt(((pts[:, None, :] - self.obstacles[None]) ** 2).sum(axis=2)).min()
-            short = max(short, self.R - float(d))
+            d = np.sqrt(((pts[:, None, :] - self.obstacles[None]) ** 2).sum(axis=2))
+            if self.obstacle_R is None:
+                short = max(short, self.R - float(d.min()))
+            else:
+                short = max(short, float((self.obstacle_R[None, :] - d).max()))
         wall = self._wall_distance(pts)
         short = max(short, self.r - float(wall.min()))
         if short > tol:
@@ -227,10 +297,12 @@ class _Context:
 
     def _segments_clear(self, pts: np.ndarray) -> bool:
         """Exact test of the polyline ``pts``: clearance ``>= 2r`` and ``>= r`` from walls."""
-        limit = self.R - self.slack
         if len(self.obstacles):
             d = _point_segment_distances(self.obstacles, pts[:-1], pts[1:])
-            if float(d.min()) < limit:
+            if self.obstacle_R is None:
+                if float(d.min()) < self.R - self.slack:
+                    return False
+            elif bool((d < self.obstacle_R[None, :] - self.slack).any()):
                 return False
         ws = self.instance.workspace_polygon
         if self.rectangle:  # convex: the vertices decide
@@ -262,11 +334,8 @@ class _Context:
         if fs.is_empty or fs.area <= 0:
             return None, True
         space = fs if window is None else shapely.intersection(fs, window)
-        centres = self.obstacles[sel]
-        if len(centres) and not space.is_empty:
-            space = shapely.difference(
-                space, shapely.union_all(self.discs.polygons(centres, refined))
-            )
+        if len(sel) and not space.is_empty:
+            space = shapely.difference(space, shapely.union_all(self.discs.polygons(sel, refined)))
         parts = shapely.get_parts(space)
         parts = parts[shapely.area(parts) > 0]
         entry_s = self._entries(parts, self.s)
@@ -347,9 +416,10 @@ class _Context:
         pv = np.asarray(p)
         dirs = [np.linspace(0.0, 2 * math.pi, 64, endpoint=False)]
         obs = self.obstacles
+        clearance = self.clearance
         if len(obs):
             dist = np.hypot(*(obs - pv).T)
-            for c in obs[dist < R * (1 + 1e-6)]:
+            for c in obs[dist < clearance * (1 + 1e-6)]:
                 a = math.atan2(p[1] - c[1], p[0] - c[0])
                 dirs.append(np.array([a + math.pi / 2, a - math.pi / 2]))
         ws = self.instance.workspace_polygon
@@ -362,12 +432,16 @@ class _Context:
         q = pv + (lengths[:, None, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)[None])
         q = q.reshape(-1, 2)
         ok = np.ones(len(q), dtype=bool)
-        limit = R - self.slack
         if len(obs):
-            close = obs[np.hypot(*(obs - pv).T) < 2.5 * R]
+            near = np.hypot(*(obs - pv).T) < 2.5 * R
+            close = obs[near]
             if len(close):
                 a = np.broadcast_to(pv, q.shape)
-                ok &= _point_segment_distances(close, a, q).min(axis=1) >= limit
+                d = _point_segment_distances(close, a, q)
+                if self.obstacle_R is None:
+                    ok &= d.min(axis=1) >= R - self.slack
+                else:
+                    ok &= (d >= self.obstacle_R[near][None, :] - self.slack).all(axis=1)
         segs = shapely.linestrings(np.stack([np.broadcast_to(pv, q.shape), q], axis=1))
         ok &= shapely.distance(ws.boundary, segs) >= self.r - self.slack
         ok &= shapely.contains_xy(ws, q[:, 0], q[:, 1])
