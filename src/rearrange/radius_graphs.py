@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from rearrange.geometry.region_graph import Query, RegionGraph
     from rearrange.problem import Problem
 
-__all__ = ["RadiusGraphs", "find_walk", "pose_overlap_masks", "query", "reachable_poses"]
+__all__ = ["RadiusGraphs", "find_walk", "mover_graph", "pose_overlap_masks", "query", "reachable_poses"]
 
 
 class RadiusGraphs:
@@ -151,6 +151,13 @@ def pose_overlap_masks(problem: Problem) -> list[int]:
             out[a] |= 1 << int(b)
             out[b] |= 1 << int(a)
     return out
+
+
+def mover_graph(graph: RegionGraph | RadiusGraphs, obj: int) -> RegionGraph:
+    """The region graph disc ``obj`` moves in (a uniform graph is its own)."""
+    if isinstance(graph, RadiusGraphs):
+        return graph.for_obj(obj)
+    return graph
 
 
 def reachable_poses(graph: RegionGraph | RadiusGraphs, src: int, occupied: int, obj: int) -> int:

@@ -4,7 +4,9 @@ A planner returns :class:`~rearrange.planners.base.Move` records (object, source
 destination pose).  :func:`realize_moves` replays them from the starts and asks
 :func:`~rearrange.geometry.paths.find_path` for a polyline in the free space of each move,
 with every other disc standing at its current centre.  A move without a path raises
-:class:`PathNotFound`, which names the move and the object.
+:class:`PathNotFound`, which names the move and the object.  With discs of different sizes
+each path keeps ``r_i + r_j`` from every standing disc ``j`` and stays in the workspace eroded
+by the moving disc's ``r_i``, guided by the walk in that disc's region graph.
 """
 
 from __future__ import annotations
@@ -74,7 +76,8 @@ def realize_moves(
     at = list(range(n))  # the pose each object stands on
     centres = np.array(poses[:n], dtype=float)
     tol = instance.tolerance
-    graph = problem.graph(deadline) if use_graph else None
+    mixed = instance.radius is None
+    radii = np.asarray(instance.radii, dtype=float)
     out: list[PlanMove] = []
     for k, move in enumerate(moves):
         deadline.check()
@@ -92,7 +95,8 @@ def realize_moves(
             )
         others = np.delete(centres, obj, axis=0)
         guide = None
-        if graph is not None:
+        if use_graph:
+            graph = problem.graph_for(obj, deadline)
             occupied = 0
             for j, pose in enumerate(at):
                 if j != obj:
@@ -100,7 +104,18 @@ def realize_moves(
             walk = move.walk or graph.find_walk(at[obj], dst, occupied)
             if walk:
                 guide = walk_guide(graph, walk, poses)
-        path = find_path(instance, centres[obj], poses[dst], others, guide=guide)
+        if mixed:
+            path = find_path(
+                instance,
+                centres[obj],
+                poses[dst],
+                others,
+                guide=guide,
+                radius=float(radii[obj]),
+                obstacle_radii=np.delete(radii, obj),
+            )
+        else:
+            path = find_path(instance, centres[obj], poses[dst], others, guide=guide)
         if path is None:
             raise PathNotFound(k, obj, src, dst, "no collision-free path")
         out.append(PlanMove(object=obj, path=path))
@@ -114,7 +129,8 @@ def walk_guide(graph: RegionGraph, walk: Sequence[int], poses: np.ndarray) -> np
 
     Every point of a face lies within ``2r`` of each pose covering it, hence within ``2r``
     of their mean: the walk's covered faces lie within ``2r`` of this polyline (faces no
-    pose covers are not pinned down and are skipped).
+    pose covers are not pinned down and are skipped).  (Discs of different sizes: within
+    the largest circle radius ``r_i + rho_p`` of the covering poses.)
     """
     pts = []
     last = None

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rearrange.bits import bits
+from rearrange.radius_graphs import RadiusGraphs, reachable_poses
 
 if TYPE_CHECKING:
     from rearrange.geometry.region_graph import RegionGraph
@@ -54,8 +55,13 @@ def overlap_masks(problem: Problem, graph: RegionGraph | None = None) -> list[in
     Taken from the region graph when given (``q`` overlaps ``p`` when each centre's face is
     covered by the other's circle: the same inflated circles the queries use, and the same
     rule as :class:`~rearrange.search.dfs_dp.MonotoneSearch`), else from centre distances
-    below ``2r``.  Poses at one centre overlap each other.
+    below ``2r``.  Poses at one centre overlap each other.  Discs of different sizes: the
+    poses closer than the sum of their obstacle radii
+    (:meth:`~rearrange.radius_graphs.RadiusGraphs.pose_overlaps`, a superset of the real
+    overlaps; :attr:`BufferTable.exact` is the exact test).
     """
+    if isinstance(graph, RadiusGraphs):
+        return [m & ~(1 << p) for p, m in enumerate(graph.pose_overlaps())]
     poses = problem.poses
     n_poses = len(poses)
     r = problem.instance.radius
@@ -96,11 +102,14 @@ class BufferTable:
     ``i`` stands.
     """
 
-    def __init__(self, problem: Problem, graph: RegionGraph) -> None:
+    def __init__(self, problem: Problem, graph: RegionGraph | RadiusGraphs) -> None:
         self.problem = problem
         self.graph = graph
         self.n = problem.n
         self.overlap = overlap_masks(problem, graph)
+        #: discs of different sizes: ``exact(i, p, j, q)``, whether disc ``i`` on ``p`` and
+        #: disc ``j`` on ``q`` overlap (``overlap`` is then a superset); ``None``: exact masks
+        self.exact = graph.discs_overlap if isinstance(graph, RadiusGraphs) else None
         sg = problem.start_mask | problem.goal_mask
         cands = list(problem.buffer_poses)
         self.clean_buffers: tuple[int, ...] = tuple(b for b in cands if not self.overlap[b] & sg)
@@ -139,7 +148,7 @@ class BufferTable:
         here = positions[obj]
         own_goal = n + obj
         occ = self.occupied(positions, obj)
-        reach = self.graph.reachable_poses(here, occ)
+        reach = reachable_poses(self.graph, here, occ, obj)
 
         same = self.same_place[here]
 

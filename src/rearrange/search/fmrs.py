@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 
 from rearrange.bits import bits
 from rearrange.problem import Move
+from rearrange.radius_graphs import mover_graph
 from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
@@ -56,7 +57,7 @@ def fmrs_moves(
         here = 1 << arr[i]
         own = here | (1 << (n + i))  # not a cost (every walk ends there); a holder still counts
         found = min_constraint_walk(
-            graph, arr[i], n + i, counted & ~own, forbidden=fixed, deadline=deadline
+            mover_graph(graph, i), arr[i], n + i, counted & ~own, forbidden=fixed, deadline=deadline
         )
         if found is None:
             return None, f"object {i} has no walk to its goal in the region graph"

@@ -471,7 +471,7 @@ def ranked_move(search: RoutedSearch, arr: Arrangement, rng: np.random.Generator
             continue
         b = bufs[min(int(rng.geometric(0.5)) - 1, len(bufs) - 1)]
         occ = table.occupied(arr, o)
-        hit = search.core.clear(arr[o], b, occ)
+        hit = search.core.clear(arr[o], b, occ, obj=o)
         if hit is not None:
             return Move(o, arr[o], b, hit[1])
     return None

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 from rearrange.problem import Move
+from rearrange.radius_graphs import mover_graph
 from rearrange.search.walks import candidate_walks, dependencies
 
 if TYPE_CHECKING:
@@ -68,7 +69,7 @@ def acyclic_walk_order(
         s, g = problem.start_pose(i), problem.goal_pose(i)
         own = (1 << s) | (1 << g)
         cands[i] = candidate_walks(
-            graph, s, g, counted & ~own & ~fixed, max(1, candidates), deadline, forbidden=fixed
+            mover_graph(graph, i), s, g, counted & ~own & ~fixed, max(1, candidates), deadline, forbidden=fixed
         )
         if not cands[i]:
             return OrderOutcome(

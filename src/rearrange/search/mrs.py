@@ -34,8 +34,8 @@ def backtrack_orders(
 ) -> tuple[list[Move] | None, list[tuple[tuple[int, ...], list[Move]]]]:
     """mRS from any arrangement: depth-first over move sequences, undoing on failure.
 
-    ``clear(a, b, occupied, use_blockers=False)`` is the path dictionary's query (a cached
-    walk while still clear, else the region graph's).  Returns the moves bringing every disc
+    ``clear(a, b, occupied, use_blockers=False, obj=o)`` is the path dictionary's query (a
+    cached walk while still clear, else the region graph's; ``obj`` the moving disc).  Returns the moves bringing every disc
     from ``current`` to its goal (or ``None`` once every order failed) and up to
     ``keep_reached`` arrangements reached on the way with the moves that reach them (the
     RRT baseline grows its tree with them).  Raises ``DeadlineExceeded``; counts expanded
@@ -69,7 +69,7 @@ def backtrack_orders(
         o = remaining[i]
         a, b = pos[o], goals[o]
         occ_wo = occ & ~(1 << a)
-        hit = clear(a, b, occ_wo, use_blockers=False)
+        hit = clear(a, b, occ_wo, use_blockers=False, obj=o)
         if hit is None:
             continue
         stats["nodes"] = stats.get("nodes", 0) + 1

@@ -65,7 +65,7 @@ def greedy_execution(
             a, b = pos[o], todo[o][0]
             if (occ >> b) & 1:
                 continue
-            hit = clear(a, b, occ & ~(1 << a))
+            hit = clear(a, b, occ & ~(1 << a), obj=o)
             if hit is not None:
                 occ = (occ & ~(1 << a)) | (1 << b)
                 pos[o] = b
@@ -92,7 +92,13 @@ def dependency_cycles(
     where = {positions[i]: i for i in todo}
     succ: dict[int, list[int]] = {}
     for j in todo:
-        succ[j] = [where[p] for p in bits(table.overlap[n + j]) if p in where and where[p] != j]
+        succ[j] = [
+            where[p]
+            for p in bits(table.overlap[n + j])
+            if p in where
+            and where[p] != j
+            and (table.exact is None or table.exact(j, n + j, where[p], p))
+        ]
     # Tarjan's strongly connected components (iterative)
     index: dict[int, int] = {}
     low: dict[int, int] = {}

@@ -25,6 +25,7 @@ import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.problem import Move
+from rearrange.radius_graphs import reachable_poses
 from rearrange.search.fmrs import fmrs_moves
 from rearrange.search.mrs import backtrack_orders
 from rearrange.search.routed import Arrangement, RoutedSearch
@@ -119,7 +120,7 @@ def random_perturbation(
     for k in rng.permutation(len(todo)):
         o = todo[int(k)]
         occ = table.occupied(arr, o)
-        reach = search.graph.reachable_poses(arr[o], occ)
+        reach = reachable_poses(search.graph, arr[o], occ, o)
         cands = [
             p
             for p in range(search.problem.n_poses)
@@ -128,7 +129,7 @@ def random_perturbation(
         if not cands:
             continue
         b = cands[int(rng.integers(len(cands)))]
-        hit = search.core.clear(arr[o], b, occ)
+        hit = search.core.clear(arr[o], b, occ, obj=o)
         if hit is not None:
             return Move(o, arr[o], b, hit[1])
     return None

@@ -8,6 +8,10 @@
 * Pairwise walks: the pairwise path tests of rule 2 keep their own small walk lists per
   ``(a, b, p)``, so they do not push the search's walks out of the path dictionary.
 
+Discs of different sizes (a :class:`~rearrange.radius_graphs.RadiusGraphs`): the answer
+depends on the moving disc's radius, so every query names the disc (``obj``) and the keys add
+its radius class; a uniform graph ignores ``obj`` and keeps its keys.
+
 Every entry stays valid for every later search on the same graph (walks and obstacles are
 those of the region graph), so one :class:`PathCache` serves all the searches of a
 :class:`~rearrange.search.dfs_dp.MonotoneSearch`; a cache never changes an answer, only which
@@ -55,28 +59,49 @@ class PathCache:
         self.walks: dict[int, list[Walk]] = {}  # key a * n_poses + b
         self.blockers: dict[int, list[int]] = {}  # key a * n_poses + b
         self.pair_walks: dict[int, list[Walk]] = {}  # key (a * n_poses + b) * n_poses + p
+        #: per disc, its radius class (``None``: one radius, ``obj`` is not needed)
+        self.disc_class: tuple[int, ...] | None = getattr(graph, "disc_class", None)
         self.queries = 0
         self.path_hits = 0
         self.block_hits = 0
         self.query_seconds = 0.0
 
     def _graph_query(
-        self, a: int, b: int, occupied: int
+        self, a: int, b: int, occupied: int, obj: int
     ) -> tuple[bool, tuple[int, ...] | None, int, int]:
-        q = self.graph.query(a, b, occupied)
+        if self.disc_class is None:
+            q = self.graph.query(a, b, occupied)
+        else:
+            q = self.graph.query(a, b, occupied, obj)  # type: ignore[call-arg]
         return bool(q.ok), q.walk, int(q.touched), int(q.blockers)
 
+    def _key(self, a: int, b: int, obj: int) -> int:
+        """The cache key of the pose pair ``(a, b)`` for disc ``obj``'s size."""
+        n_poses = self.n_poses
+        if self.disc_class is None:
+            return a * n_poses + b
+        if obj < 0:
+            raise ValueError("discs of different sizes: a query must name the moving disc")
+        return (self.disc_class[obj] * n_poses + a) * n_poses + b
+
     def clear(
-        self, a: int, b: int, occupied: int, use_blockers: bool = True, remember: bool = True
+        self,
+        a: int,
+        b: int,
+        occupied: int,
+        use_blockers: bool = True,
+        remember: bool = True,
+        obj: int = -1,
     ) -> Walk | None:
-        """``(touched, walk)`` of a walk for a disc from ``a`` to ``b`` avoiding ``occupied``.
+        """``(touched, walk)`` of a walk for disc ``obj`` from ``a`` to ``b`` avoiding
+        ``occupied``.
 
         ``None`` when the region graph has none.  ``occupied`` must not contain ``a``.
         Answers from the path dictionary and (``use_blockers``) the blocking-set cache when
         they decide the query; otherwise asks the graph and caches its answer (a walk only
-        when ``remember``).
+        when ``remember``).  ``obj`` is needed only when the discs differ in size.
         """
-        key = a * self.n_poses + b
+        key = a * self.n_poses + b if self.disc_class is None else self._key(a, b, obj)
         oks = self.walks.get(key)
         if oks is not None:
             for hit in oks:
@@ -91,7 +116,7 @@ class PathCache:
                         self.block_hits += 1
                         return None
         t0 = time.perf_counter()
-        ok, walk, touched, blockers = self._graph_query(a, b, occupied)
+        ok, walk, touched, blockers = self._graph_query(a, b, occupied, obj)
         self.query_seconds += time.perf_counter() - t0
         self.queries += 1
         if ok:
@@ -110,17 +135,16 @@ class PathCache:
             del fails[self.max_cached :]
         return None
 
-    def clear_pair(self, a: int, b: int, occupied: int, p: int) -> Walk | None:
+    def clear_pair(self, a: int, b: int, occupied: int, p: int, obj: int = -1) -> Walk | None:
         """:meth:`clear` for a pairwise test (pose ``p`` added): its own small walk cache."""
-        n_poses = self.n_poses
-        key = (a * n_poses + b) * n_poses + p
+        key = self._key(a, b, obj) * self.n_poses + p
         hits = self.pair_walks.get(key)
         if hits is not None:
             for hit in hits:
                 if not hit.touched & occupied:
                     self.path_hits += 1
                     return hit
-        hit = self.clear(a, b, occupied, remember=False)
+        hit = self.clear(a, b, occupied, remember=False, obj=obj)
         if hit is not None:
             if hits is None:
                 self.pair_walks[key] = [hit]

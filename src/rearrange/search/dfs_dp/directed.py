@@ -274,7 +274,7 @@ class DirectedSearch:
                 continue
             a, b = src[e], dst[e]
             occ_wo = occ & ~(1 << a)
-            hit = clear(a, b, occ_wo, use_blockers)
+            hit = clear(a, b, occ_wo, use_blockers, obj=ev_obj[e])
             if hit is None:
                 continue
             parents[child] = (state, Move(ev_obj[e], a, b, hit.walk))

@@ -122,7 +122,14 @@ def overlap_masks(graph: PoseGraph) -> list[int]:
     Pose ``q`` covers ``p`` when ``p``'s centre face lies in ``q``'s 2r-disc (the graph then
     refuses to enter one while the other is held); the overlap is the symmetric part, plus
     ``p`` itself.  Discs that merely touch (centres 2r apart) may stand side by side.
+
+    Discs of different sizes (a graph with ``pose_overlaps``): the poses closer than the sum
+    of their obstacle radii, a superset of every overlap that rule 1 narrows to certain ones
+    with the graph's ``discs_overlap`` (who stands where is known there).
     """
+    pose_overlaps = getattr(graph, "pose_overlaps", None)
+    if pose_overlaps is not None:
+        return list(pose_overlaps())
     n_poses = int(graph.n_poses)
     cover = []
     touch = getattr(graph, "touch", None) or [0] * n_poses

@@ -123,6 +123,9 @@ class Propagator:
         self.held_mask = 0
         for p in self.holders:
             self.held_mask |= 1 << p
+        #: discs of different sizes: the exact test whether disc i on pose p and disc j on
+        #: pose q overlap (the masks are a superset then); ``None``: the masks are exact
+        self.discs_overlap = getattr(paths.graph, "discs_overlap", None)
         self.root_touched: list[int] = [0] * self.n_events
         self.last_ok = 0  # final events that can be the very last move (rule 3b)
         # working references of the node being processed
@@ -220,12 +223,15 @@ class Propagator:
         """Rule 1: forced orders of overlapping intervals."""
         overlap = self.overlap
         route_of = self.route_of
+        exact = self.discs_overlap
         for o, r in enumerate(route_of):
             last_o = len(r) - 1
             for k, p in enumerate(r):
                 for q in bits(overlap[p] & self.held_mask):
                     for j, m in self.holders[q]:
                         if j <= o:
+                            continue
+                        if exact is not None and not exact(o, p, j, q):
                             continue
                         last_j = len(route_of[j]) - 1
                         a_first = k == 0 or m == last_j  # o's interval goes first
@@ -249,7 +255,7 @@ class Propagator:
             raise DeadState(
                 f"pose {a} is certainly taken by another disc when object {o} leaves it"
             )
-        hit = paths.clear(a, b, base)
+        hit = paths.clear(a, b, base, obj=o)
         if hit is None:
             raise DeadState(
                 f"object {o} cannot move from pose {a} to pose {b} even with only the discs "
@@ -279,7 +285,7 @@ class Propagator:
                 if p == a:
                     failed = True
                 else:
-                    test = paths.clear_pair(a, b, base | (1 << p), p)
+                    test = paths.clear_pair(a, b, base | (1 << p), p, o)
                     if test is None:
                         failed = True
                     else:
@@ -354,7 +360,8 @@ class Propagator:
             a, b = self.src[e], self.dst[e]
             if (finals >> a) & 1 and a != b:
                 continue  # another disc ends where this one must leave from
-            if self.paths.clear(a, b, finals & ~(1 << b) & ~(1 << a)) is not None:
+            occ = finals & ~(1 << b) & ~(1 << a)
+            if self.paths.clear(a, b, occ, obj=self.ev_obj[e]) is not None:
                 self.last_ok |= 1 << e
         if not self.last_ok & ~state:
             raise DeadState("no disc can make the last move with all the others in place")
