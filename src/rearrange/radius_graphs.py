@@ -39,7 +39,14 @@ if TYPE_CHECKING:
     from rearrange.geometry.region_graph import Query, RegionGraph
     from rearrange.problem import Problem
 
-__all__ = ["RadiusGraphs", "find_walk", "mover_graph", "pose_overlap_masks", "query", "reachable_poses"]
+__all__ = [
+    "RadiusGraphs",
+    "find_walk",
+    "mover_graph",
+    "pose_overlap_masks",
+    "query",
+    "reachable_poses",
+]
 
 
 class RadiusGraphs:

@@ -51,6 +51,7 @@ class BruteForce(Planner):
         monotone_only=False,
         complete=False,
         optimal=True,
+        mixed_radii=True,
         notes="optimal among plans with at most max_buffers buffer visits at the candidate "
         "poses (given/sampled buffers, starts, goals); infeasible if more are needed",
     )

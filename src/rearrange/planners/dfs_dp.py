@@ -59,6 +59,7 @@ class DfsDp(Planner):
         monotone_only=True,
         complete=True,
         optimal=True,
+        mixed_radii=True,
         notes="complete over the region graph: 'infeasible' proves no monotone plan exists",
     )
 

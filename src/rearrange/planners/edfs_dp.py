@@ -44,6 +44,7 @@ class EdfsDp(Planner):
         monotone_only=False,
         complete=False,
         optimal=True,
+        mixed_radii=True,
         notes="optimal over plans with at most max_routed discs buffered once each at the "
         "candidate poses; infeasible means none exists there",
     )

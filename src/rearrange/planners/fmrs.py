@@ -37,6 +37,7 @@ class Fmrs(Planner):
         monotone_only=True,
         complete=False,
         optimal=True,
+        mixed_radii=True,
         notes=(
             "approximate: one greedy minimum-constraint walk per disc; a dependency cycle "
             "gives 'infeasible' for fmrs only (no proof), so it misses monotone solutions"

@@ -12,7 +12,8 @@ Dense instances
 When the candidate buffers do not suffice (at density 0.3 most discs cannot move at the start
 and few sampled buffers are where a disc must make room), the search hands over to the
 ``handover`` planner's engine: :mod:`~rearrange.search.dense` (the default; ``clearing`` or
-``off`` on request), which chooses parking spots anywhere in free space as it goes.  It hands
+``off`` on request), which chooses parking spots anywhere in free space as it goes.  With
+discs of different sizes it hands over only to a planner that handles them.  It hands
 over at once when the greedy lower bound proves that ``handover_feedback`` (3) or more discs
 must park (the paper's 1- and 2-buffer instances never do); otherwise after
 ``handover_after`` local searches without a plan, a work budget that gives the same answer on
@@ -81,6 +82,14 @@ class InformedOptions:
     )
 
 
+def _hands_over(problem: Problem, handover: str) -> bool:
+    """Whether the hand-over planner takes ``problem``: with discs of different sizes, only
+    one that handles them (else the informed search runs alone)."""
+    from rearrange.planners import get_planner
+
+    return not problem.mixed or get_planner(handover).capabilities.mixed_radii
+
+
 @register
 class Informed(Planner):
     """The paper's informed search over super nodes with EDFS_DP as the local planner."""
@@ -91,6 +100,7 @@ class Informed(Planner):
         monotone_only=False,
         complete=False,
         optimal=False,
+        mixed_radii=True,
         notes="fewest perturbations first over the candidate buffers (up to "
         "max_perturbations); optimize=true keeps improving while time remains",
     )
@@ -100,7 +110,11 @@ class Informed(Planner):
         opts: InformedOptions = self.options
         # drawn first, so the hand-over's plan does not depend on how far the search got
         handover_rng = rng.spawn(1)[0]
-        hand_over = opts.handover != "off" and opts.handover_after > 0
+        hand_over = (
+            opts.handover != "off"
+            and opts.handover_after > 0
+            and _hands_over(problem, opts.handover)
+        )
         if hand_over:
             # the greedy bound (no solver): when it proves that many discs must park, the
             # sampled buffers will not do and the dense planner starts at once

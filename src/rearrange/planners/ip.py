@@ -39,6 +39,7 @@ class Ip(Planner):
         monotone_only=True,
         complete=False,
         optimal=True,
+        mixed_radii=True,
         notes=(
             "incomplete: only up to `candidates` walks per disc (forbid-one-pose enumeration); "
             "'infeasible' means no order exists over those walks"

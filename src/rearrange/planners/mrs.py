@@ -38,6 +38,7 @@ class Mrs(Planner):
         monotone_only=True,
         complete=True,
         optimal=True,
+        mixed_radii=True,
         notes="complete over the region graph but O(n!) in the worst case",
     )
 

@@ -43,6 +43,7 @@ _RRT_CAPS = Capabilities(
     monotone_only=False,
     complete=False,
     optimal=False,
+    mixed_radii=True,
     notes="random tree over arrangements; never proves infeasibility (times out instead)",
 )
 

@@ -69,7 +69,13 @@ def acyclic_walk_order(
         s, g = problem.start_pose(i), problem.goal_pose(i)
         own = (1 << s) | (1 << g)
         cands[i] = candidate_walks(
-            mover_graph(graph, i), s, g, counted & ~own & ~fixed, max(1, candidates), deadline, forbidden=fixed
+            mover_graph(graph, i),
+            s,
+            g,
+            counted & ~own & ~fixed,
+            max(1, candidates),
+            deadline,
+            forbidden=fixed,
         )
         if not cands[i]:
             return OrderOutcome(
