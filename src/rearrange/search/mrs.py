@@ -37,9 +37,9 @@ def backtrack_orders(
     ``clear(a, b, occupied, use_blockers=False, obj=o)`` is the path dictionary's query (a
     cached walk while still clear, else the region graph's; ``obj`` the moving disc).
     Returns the moves bringing every disc from ``current`` to its goal (or ``None`` once
-    every order failed) and up to ``keep_reached`` arrangements reached on the way with the moves that reach them (the
-    RRT baseline grows its tree with them).  Raises ``DeadlineExceeded``; counts expanded
-    nodes in ``stats["nodes"]``.
+    every order failed) and up to ``keep_reached`` arrangements reached on the way with the
+    moves that reach them (the RRT baseline grows its tree with them).  Raises
+    ``DeadlineExceeded``; counts expanded nodes in ``stats["nodes"]``.
     """
     stats = stats if stats is not None else {"nodes": 1}
     pos = list(current)
