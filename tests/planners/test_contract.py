@@ -18,10 +18,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mixed_cases import big_first, gap
 from nm_cases import chain, swap
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.generation import generate_instance, sample_buffers
+from rearrange.instance import MixedRadiiError
 from rearrange.pipeline import solve_outcome
 from rearrange.planners import get_planner, planner_names
 from rearrange.planners.base import CommonOptions, PlannerOptionError
@@ -58,6 +60,34 @@ def test_a_short_deadline_is_honoured(name):
 @pytest.mark.parametrize("make", [swap, chain], ids=["swap", "chain"])
 def test_same_seed_same_plan_and_solved_plans_check(name, make):
     runs = [solve_outcome(make(), planner=name, time_limit=20, seed=7) for _ in range(2)]
+    for out in runs:
+        assert out.plan.status in ("solved", "infeasible", "timeout"), out.plan.stats
+        if out.plan.status == "solved":
+            assert out.report is not None and out.report.solved
+    a, b = runs
+    if a.plan.status == b.plan.status == "solved":
+        assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
+    if get_planner(name).capabilities.complete:
+        assert a.plan.status == b.plan.status
+
+
+@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: gap(1.4),
+        big_first,
+        lambda: generate_instance(6, 0.2, seed=2, radii_spread=(0.5, 1.5)),
+    ],
+    ids=["gap", "big_first", "random"],
+)
+def test_discs_of_different_sizes_same_seed_same_plan_or_one_line_refusal(name, make):
+    inst = make()
+    if not get_planner(name).capabilities.mixed_radii:
+        with pytest.raises(MixedRadiiError, match="does not support discs of different sizes"):
+            solve_outcome(inst, planner=name, time_limit=5)
+        return
+    runs = [solve_outcome(inst, planner=name, time_limit=10, seed=7) for _ in range(2)]
     for out in runs:
         assert out.plan.status in ("solved", "infeasible", "timeout"), out.plan.stats
         if out.plan.status == "solved":

@@ -1,4 +1,4 @@
-"""Planners and discs of different sizes: a clear refusal until graphs per radius exist."""
+"""Planners and discs of different sizes: who refuses them (one line), and /2 = /1 when equal."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from rearrange.planners import (
     require_supported,
 )
 from rearrange.problem import Problem
+from rearrange.radius_graphs import RadiusGraphs
 
 MIXED = parse_instance(
     {
@@ -31,9 +32,16 @@ MIXED = parse_instance(
 )
 
 
-@pytest.mark.parametrize("name", planner_names())
-def test_every_planner_refuses_discs_of_different_sizes(name: str) -> None:
-    assert get_planner(name).capabilities.mixed_radii is False
+REFUSING = [n for n in planner_names() if not get_planner(n).capabilities.mixed_radii]
+
+
+def test_the_planners_of_one_radius_are_the_dense_ones() -> None:
+    assert {"dense", "clearing"} <= set(REFUSING)
+    assert not {"dfs_dp", "mrs", "informed", "brute_force"} & set(REFUSING)
+
+
+@pytest.mark.parametrize("name", REFUSING)
+def test_a_planner_of_one_radius_refuses_discs_of_different_sizes(name: str) -> None:
     with pytest.raises(MixedRadiiError) as info:
         solve(MIXED, planner=name, time_limit=5)
     msg = str(info.value)
@@ -50,9 +58,16 @@ def test_require_supported_passes_uniform_instances_and_capable_planners() -> No
         require_supported(MIXED, caps, "plain")
 
 
-def test_the_region_graph_refuses_discs_of_different_sizes() -> None:
-    with pytest.raises(MixedRadiiError, match="region graphs of discs of different sizes"):
-        Problem(MIXED).graph()
+def test_discs_of_different_sizes_get_one_region_graph_per_radius() -> None:
+    problem = Problem(MIXED)
+    graphs = problem.graph()
+    assert isinstance(graphs, RadiusGraphs)
+    small, big = problem.graph_for(0), problem.graph_for(1)
+    assert small is not big and small.radius == 1 and big.radius == 2
+    assert problem.graph_for_radius(2) is big  # cached
+    assert problem.built_graphs() == [small, big]
+    with pytest.raises(ValueError, match="no disc has radius 3"):
+        problem.graph_for_radius(3)
 
 
 def as_v2(inst_json: dict) -> dict:

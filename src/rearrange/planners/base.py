@@ -77,8 +77,8 @@ class Capabilities:
 def require_supported(instance: Instance, capabilities: Capabilities, planner: str) -> None:
     """Raise :class:`MixedRadiiError` if ``planner`` cannot take ``instance``'s discs.
 
-    Region graphs are built for one radius so far, so every planner refuses an instance whose
-    discs differ in size; an instance with equal ``radii`` is a uniform one and is accepted.
+    A planner without ``mixed_radii`` refuses an instance whose discs differ in size; an
+    instance with equal ``radii`` is a uniform one and is accepted.
     """
     if instance.radius is None and not capabilities.mixed_radii:
         raise MixedRadiiError(
@@ -162,6 +162,15 @@ def register(cls: type[Planner]) -> type[Planner]:
         raise ValueError(f"two planners are named {cls.name!r}")
     _REGISTRY[cls.name] = cls
     return cls
+
+
+def registered_capabilities(name: str) -> Capabilities | None:
+    """The capabilities of the planner registered as ``name`` (``None``: no such planner).
+
+    For a planner that hands over to another one by name without importing it.
+    """
+    cls = _REGISTRY.get(name)
+    return None if cls is None else cls.capabilities
 
 
 def _check_plain(owner: str, cls: type, params: dict[str, Any]) -> None:

@@ -36,7 +36,14 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
-from rearrange.planners.base import Capabilities, Planner, PlannerResult, Status, register
+from rearrange.planners.base import (
+    Capabilities,
+    Planner,
+    PlannerResult,
+    Status,
+    register,
+    registered_capabilities,
+)
 from rearrange.search import clearing as clearing_engine
 from rearrange.search.dense import dense_plan
 from rearrange.search.informed import SuperNodeSearch
@@ -85,9 +92,8 @@ class InformedOptions:
 def _hands_over(problem: Problem, handover: str) -> bool:
     """Whether the hand-over planner takes ``problem``: with discs of different sizes, only
     one that handles them (else the informed search runs alone)."""
-    from rearrange.planners import get_planner
-
-    return not problem.mixed or get_planner(handover).capabilities.mixed_radii
+    caps = registered_capabilities(handover)
+    return not problem.mixed or (caps is not None and caps.mixed_radii)
 
 
 @register
