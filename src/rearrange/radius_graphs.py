@@ -72,7 +72,7 @@ class RadiusGraphs:
         self.disc_class = problem.disc_class
         #: may_stand[i]: the poses disc ``i`` may stand on (``rho_p >= r_i``)
         self.may_stand = [
-            sum(1 << p for p in np.flatnonzero(self.pose_radii >= r)) for r in self.radii
+            sum(1 << int(p) for p in np.flatnonzero(self.pose_radii >= r)) for r in self.radii
         ]
         self._overlaps: list[int] | None = None
 

@@ -56,3 +56,11 @@ def test_every_plan_on_mixed_radii_passes_the_checker(name: str, spread) -> None
             assert check_plan(out.plan).valid
         if out.plan.status == "solved":
             assert out.report is not None and out.report.solved
+
+
+def test_masks_hold_more_than_64_poses() -> None:
+    inst = generate_instance(30, 0.2, seed=1, radii_spread=(0.5, 1.5))  # needs buffers
+    out = solve_outcome(inst, "informed", time_limit=30, seed=1)  # 60 poses + sampled buffers
+    assert out.plan.stats["n_buffers"] > 4
+    assert out.plan.status == "solved", out.plan.stats.get("message")
+    assert out.report is not None and out.report.solved
