@@ -97,6 +97,11 @@ class RadiusGraphs:
         return sum(g.n_faces for g in self.built)
 
     @property
+    def n_adjacencies(self) -> int:
+        """Face adjacencies of every graph built so far."""
+        return sum(g.n_adjacencies for g in self.built)
+
+    @property
     def build_seconds(self) -> float:
         """Seconds spent building the graphs so far."""
         return sum(g.build_seconds for g in self.built)

@@ -28,22 +28,37 @@ def mixed_file(tmp_path: Path) -> Path:
     return p
 
 
-@pytest.mark.parametrize("planner", [None, "dfs_dp", "clearing"])
-def test_solve_refuses_mixed_radii_with_exit_2(
+@pytest.mark.parametrize("planner", [None, "dfs_dp"])
+def test_solve_plans_mixed_radii(
     mixed_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], planner: str | None
 ) -> None:
     args = ["solve", str(mixed_file), "-o", str(tmp_path / "p.json")]
     args += ["-p", planner] if planner else []
+    code, _, _ = run(capsys, *args)
+    assert code == 0
+    plan = Plan.model_validate_json((tmp_path / "p.json").read_text())
+    assert plan.status == "solved" and [m.object for m in plan.moves] == [2]
+    code, out, _ = run(capsys, "check", str(tmp_path / "p.json"))
+    assert code == 0, out
+
+
+def test_solve_refuses_mixed_radii_with_exit_2_for_one_radius_planners(
+    mixed_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["solve", str(mixed_file), "-o", str(tmp_path / "p.json"), "-p", "clearing"]
     code, _, err = run(capsys, *args)
     assert code == 2
-    one_line_error(err, f"planner '{planner or 'informed'}' does not support discs of different")
+    one_line_error(err, "planner 'clearing' does not support discs of different")
     assert not (tmp_path / "p.json").exists()
 
 
-def test_graph_refuses_mixed_radii(mixed_file: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, _, err = run(capsys, "graph", str(mixed_file))
-    assert code == 2
-    one_line_error(err, "region graphs of discs of different sizes")
+def test_graph_of_mixed_radii_counts_every_graph_per_radius(
+    mixed_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, out, _ = run(capsys, "graph", str(mixed_file), "--json")
+    assert code == 0
+    info = json.loads(out)
+    assert info["poses"] == 6 and info["faces"] > 0 and info["adjacencies"] > 0
 
 
 def test_generate_with_radii_writes_v2_and_without_v1(
@@ -99,16 +114,19 @@ def test_check_judges_each_pair_by_its_radii(
     assert code == 1 and "(radius 2 + radius 0)" in out
 
 
-def test_render_draws_mixed_discs_and_refuses_their_regions(
+def test_render_draws_mixed_discs_and_the_regions_of_each_size(
     mixed_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     code, _, _ = run(capsys, "render", str(mixed_file), "-o", str(tmp_path / "m.png"))
     assert code == 0 and (tmp_path / "m.png").stat().st_size > 0
-    code, _, err = run(
-        capsys, "render", str(mixed_file), "-o", str(tmp_path / "r.png"), "--regions"
-    )
-    assert code == 2
-    one_line_error(err, "region graphs of discs of different sizes")
+    pictures = []
+    for obj in ("0", "1", "2"):
+        out = tmp_path / f"r{obj}.png"
+        code, _, _ = run(capsys, "render", str(mixed_file), "-o", str(out), "--regions-for", obj)
+        assert code == 0
+        pictures.append(out.read_bytes())
+    big, big_too, small = pictures
+    assert big == big_too and big != small  # one graph per radius
 
 
 def test_regions_for_shows_the_same_graph_for_equal_discs(

@@ -77,8 +77,8 @@ def title_fontsize(title: str, width_px: int, dpi: int = 100, largest: float = 1
 def region_graph_for(source: Instance | PlanLike, obj: int = 0) -> Any:
     """The region graph disc ``obj`` moves in, over the instance's poses (and a plan's buffers).
 
-    With equal discs every disc moves in the same graph; a graph per radius (discs of
-    different sizes) is not built yet, and asking for one raises ``MixedRadiiError``.
+    With equal discs every disc moves in the same graph; discs of different sizes each move
+    in the graph of their radius (:meth:`rearrange.problem.Problem.graph_for`).
     """
     from rearrange.problem import Problem
 
@@ -92,7 +92,7 @@ def region_graph_for(source: Instance | PlanLike, obj: int = 0) -> Any:
         problem = Problem(source.instance, extra_buffers=buffer_ends(source))
     else:
         problem = Problem(source)
-    return problem.graph()
+    return problem.graph_for(obj)
 
 
 def still_figure(
