@@ -9,7 +9,9 @@ API
 ---
 ``MonotoneSearch(graph, goals, *, pruning=True, bidirectional=None)``
     ``graph`` is a :class:`~rearrange.geometry.region_graph.RegionGraph` (only ``n_poses``,
-    ``labels``, ``pose_face`` and ``query`` are used); ``goals[o]`` is object ``o``'s goal pose.
+    ``labels``, ``pose_face`` and ``query`` are used) or, for discs of different sizes, a
+    :class:`~rearrange.radius_graphs.RadiusGraphs` (each query asked in the moving disc's
+    graph, overlaps judged per pair of discs); ``goals[o]`` is object ``o``'s goal pose.
     The object keeps caches keyed by ``(src pose, dst pose)`` that stay valid for every later
     search on the same graph, so create it once and call :meth:`MonotoneSearch.search` many
     times (the informed search does).

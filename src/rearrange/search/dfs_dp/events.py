@@ -28,7 +28,12 @@ __all__ = ["Events", "PoseGraph", "build_events", "overlap_masks"]
 
 
 class PoseGraph(Protocol):
-    """The part of :class:`~rearrange.geometry.region_graph.RegionGraph` the search uses."""
+    """The part of :class:`~rearrange.geometry.region_graph.RegionGraph` the search uses.
+
+    :class:`~rearrange.radius_graphs.RadiusGraphs` (discs of different sizes) takes the moving
+    disc as a fourth argument of ``query`` and gives ``pose_overlaps`` and ``discs_overlap``
+    instead of one graph's labels (:func:`overlap_masks`).
+    """
 
     n_poses: int
     labels: Sequence[int]
