@@ -33,6 +33,7 @@ from rearrange.search.dfs_dp import MonotoneSearch, SearchResult
 if TYPE_CHECKING:
     from rearrange.geometry.region_graph import RegionGraph
     from rearrange.problem import Problem
+    from rearrange.radius_graphs import RadiusGraphs
 
 #: Disc ``i``'s pose index at ``arrangement[i]``.
 Arrangement = tuple[int, ...]
@@ -75,7 +76,7 @@ class RoutedSearch:
     def __init__(
         self,
         problem: Problem,
-        graph: RegionGraph,
+        graph: RegionGraph | RadiusGraphs,
         pruning: bool = True,
         routed_backward_after: int | None = 0,
         routed_dive: bool = False,
