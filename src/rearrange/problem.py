@@ -12,6 +12,8 @@ one region graph, the very object and answers of before.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -41,18 +43,46 @@ class Move:
     walk: tuple[int, ...] | None = None
 
 
+def copied_below(radii: Sequence[float]) -> float:
+    """Discs up to this radius have their start and goal copied as buffers for bigger discs:
+    the median of the distinct radii, if below the largest (else none: ``-inf``).
+
+    A copy counts with the largest radius, so it adds a big circle to every region graph:
+    the small half of the sizes gains most from it (a big disc parks where a small one
+    stood), the discs near the largest little, and their copies would cost faces.
+    """
+    distinct = sorted({float(r) for r in radii})
+    if len(distinct) < 2:
+        return -math.inf
+    return distinct[(len(distinct) - 1) // 2]
+
+
 class Problem:
     """An instance plus its pose table and region graph (built lazily, under a deadline).
 
     ``extra_buffers`` are candidate buffer centres added to the instance's own ``buffers``
-    (for example sampled by :func:`rearrange.generation.sample_buffers`).
+    (for example sampled by :func:`rearrange.generation.sample_buffers`).  With discs of
+    different sizes the start and goal of every disc of the small half of the sizes
+    (:func:`copied_below`) are buffers a second time, last (:attr:`copy_of`): as a buffer
+    such a pose counts with the largest radius, so a bigger disc may park there too.
     """
 
     def __init__(self, instance: Instance, extra_buffers: np.ndarray | None = None) -> None:
         self.instance = instance
         self.n = instance.n
         extra = np.empty((0, 2)) if extra_buffers is None else np.asarray(extra_buffers, float)
-        self.poses = np.vstack([instance.poses(), extra.reshape(-1, 2)])
+        poses = np.vstack([instance.poses(), extra.reshape(-1, 2)])
+        #: discs of different sizes: ``copy_of[q] = p`` for a buffer pose ``q`` at the centre
+        #: of start or goal ``p`` of a small disc (see :func:`copied_below`, :attr:`pose_radii`)
+        self.copy_of: dict[int, int] = {}
+        if instance.radius is not None:
+            self.poses = poses
+        else:
+            r = np.asarray(instance.radii, dtype=float)
+            owners = np.concatenate([r, r])
+            small = [int(p) for p in np.flatnonzero(owners <= copied_below(r))]
+            self.copy_of = {len(poses) + k: p for k, p in enumerate(small)}
+            self.poses = np.vstack([poses, poses[small].reshape(-1, 2)])
         self._graph: RegionGraph | None = None
         self._radius_graphs: RadiusGraphs | None = None
         self._by_radius: dict[float, RegionGraph] = {}
@@ -97,7 +127,8 @@ class Problem:
     @cached_property
     def pose_radii(self) -> np.ndarray:
         """Obstacle radius of each pose: ``r_i`` for disc ``i``'s start and goal, the largest
-        radius for a buffer (every disc that stands there lies within it)."""
+        radius for a buffer and for the copies of starts and goals (every disc that may stand
+        there lies within it)."""
         r = self.disc_radii
         buffers = np.full(self.n_poses - 2 * self.n, float(r.max()))
         return np.concatenate([r, r, buffers])

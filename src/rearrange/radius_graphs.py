@@ -9,14 +9,18 @@ moves.  Who stands on a pose is not fixed (a disc may be parked on a buffer, or 
 or goal of another disc), so each pose ``p`` has an *obstacle radius* ``rho_p``:
 
 * the start and goal of disc ``j``: ``r_j``; they serve as a buffer only discs no bigger
-  than ``j``;
+  than ``j``; for the small half of the sizes a *copy* of each (a buffer pose at the same
+  centre, :attr:`~rearrange.problem.Problem.copy_of`, obstacle radius the largest) serves
+  the bigger ones;
 * a candidate buffer: the largest radius of any disc, and it serves every disc that fits
   there (its centre in the workspace eroded by the disc's radius: the query fails where the
   pose lies on no face of the mover's graph).
 
 Every disc standing on ``p`` then lies inside the disc of radius ``rho_p`` around ``p``, so a
 walk the mover's graph accepts is collision-free (sound); what is lost are plans that need a
-small disc parked where a big one would block, or a big disc parked on a small one's pose.
+small disc parked where a big one would block, or a disc parked on the start or goal of a
+slightly smaller one of the big half.  A pose and its copy are at one centre, so
+they overlap and are never held at once.
 A uniform instance never gets here: its ``Problem.graph()`` is the one region graph.
 
 Static overlaps (two discs that can never stand at once) are judged exactly per pair of

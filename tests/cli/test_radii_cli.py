@@ -58,7 +58,8 @@ def test_graph_of_mixed_radii_counts_every_graph_per_radius(
     code, out, _ = run(capsys, "graph", str(mixed_file), "--json")
     assert code == 0
     info = json.loads(out)
-    assert info["poses"] == 6 and info["faces"] > 0 and info["adjacencies"] > 0
+    # 6 poses, and the small disc's start and goal again as buffers for the big discs
+    assert info["poses"] == 8 and info["faces"] > 0 and info["adjacencies"] > 0
 
 
 def test_generate_with_radii_writes_v2_and_without_v1(

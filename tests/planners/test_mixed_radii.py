@@ -63,9 +63,23 @@ def test_the_big_disc_parks_in_the_wide_alcove_only(planner: str) -> None:
     assert plan.moves[0].path[-1] == (16.0, 5.5)
 
 
-def test_without_the_wide_alcove_no_two_buffer_plan_exists() -> None:
-    plan = solve(two_alcoves(wide=False), planner="brute_force", time_limit=30, n_buffers=0)
-    assert plan.status == "infeasible"
+@pytest.mark.parametrize("planner", ["informed", "brute_force"])
+def test_without_the_wide_alcove_the_big_disc_parks_on_the_small_ones_start(planner) -> None:
+    # the small disc waits in the narrow alcove, the big one on the small one's start (a
+    # copy of that pose, counted with the big radius), then both go home
+    plan = solved(two_alcoves(wide=False), planner)
+    assert order(plan) == [0, 1, 0, 1]
+    assert plan.moves[0].path[-1] == (6.2, 5.5) and plan.moves[1].path[-1] == (2.0, 2.0)
+
+
+def test_small_discs_poses_are_copied_as_buffers_for_bigger_discs() -> None:
+    problem = Problem(two_alcoves(wide=False))
+    assert problem.copy_of == {5: 0, 6: 2}  # the small disc's start and goal
+    assert list(problem.pose_radii) == [1.0, 1.4, 1.0, 1.4, 1.4, 1.4, 1.4]
+    graphs = problem.graph()
+    assert graphs.query(1, 5, 0, obj=1).ok  # the big disc on the copy of the small start
+    assert not graphs.query(1, 5, 1 << 0, obj=1).ok  # not while the small disc is there
+    assert Problem(gap(1.0 + 0.0)).copy_of == {}  # equal sizes: no copies
 
 
 def test_a_buffer_serves_the_discs_that_fit_there() -> None:
