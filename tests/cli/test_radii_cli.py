@@ -148,3 +148,17 @@ def test_schema_describes_both_formats(capsys: pytest.CaptureFixture[str]) -> No
     schema = json.loads(out)
     assert code == 0 and schema["properties"]["format"]["enum"][1] == "rearrangement-instance/2"
     assert schema["oneOf"] == [{"required": ["radius"]}, {"required": ["radii"]}]
+
+
+def test_planners_say_which_take_discs_of_different_sizes(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from rearrange.planners import get_planner, planner_names
+
+    code, out, _ = run(capsys, "planners")
+    assert code == 0
+    lines = {line.split(":")[0].split(" ")[0]: line for line in out.splitlines()}
+    for name in planner_names():
+        flag = "any sizes" if get_planner(name).capabilities.mixed_radii else "one size"
+        assert f", {flag}]" in lines[name], name
+    assert ", any sizes]" in lines["dfs_dp"]

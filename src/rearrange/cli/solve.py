@@ -141,6 +141,7 @@ def planners() -> None:
             "monotone" if cap.monotone_only else "non-monotone",
             "complete" if cap.complete else "incomplete",
             "optimal" if cap.optimal else "not optimal",
+            "any sizes" if cap.mixed_radii else "one size",
         ]
         params = cls.parameters()
         ptext = ", ".join(f"{k}={json.dumps(v)}" for k, v in params.items()) or "none"
