@@ -27,6 +27,7 @@ import numpy as np
 import shapely
 
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.search.dense.reach import walks_to_poses
 from rearrange.search.dense.spots import SpotMaker
 from rearrange.search.parking import Place, Step
 from rearrange.search.walks import min_constraint_walk
@@ -281,7 +282,11 @@ class Attempt:
             self._walk_lines = shapely.MultiLineString(segs) if segs else shapely.Point()
         return self._walk_lines
 
-    def _spot_order(self, b: int, spots: list[int]) -> list[int]:
+    def _spot_order(
+        self, b: int, spots: list[int], extra: dict[int, int] | None = None
+    ) -> list[int]:
+        """``spots`` best first for disc ``b`` (``extra``: occupied poses on the way there,
+        each costing one)."""
         n = self.n
         goals_left = np.asarray(
             [self.goals[j] for j in self._unfinished() if j != b], dtype=float
@@ -292,6 +297,8 @@ class Attempt:
         for s in spots:
             p = np.asarray(self.cands[s - 2 * n])
             cost = self.maker.score(p, goals_left, lines, here)
+            if extra is not None:
+                cost += extra[s].bit_count()
             if self.noise:
                 cost += self.noise * float(self.rng.random())
             scored.append((cost, s))
@@ -348,12 +355,8 @@ class Attempt:
             return False
         free = self.spot_mask & ~avoid & ~occ
         spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (free >> p) & 1]
-        for t in self._spot_order(b, spots)[:3]:
+        for t, (_walk, touched) in self._ways_to_spots(b, spots, chain | {b})[:3]:
             self.deadline.check()
-            found = self._walk(b, t, chain | {b})
-            if found is None:
-                continue
-            touched = found[1]
             sub = self._blockers(b, touched)
             if any(s in chain for s in sub):
                 continue
@@ -368,3 +371,30 @@ class Attempt:
                 return True
             return False
         return False
+
+    def _ways_to_spots(
+        self, d: int, spots: list[int], chain: set[int]
+    ) -> list[tuple[int, tuple[tuple[int, ...], int]]]:
+        """Disc ``d``'s walks to the spots it can reach by clearing others, best first.
+
+        One multi-target search (:func:`~rearrange.search.dense.reach.walks_to_poses`) with
+        the passes of :meth:`_walk`; a spot's cost is its score plus the discs on its walk.
+        """
+        if not spots:
+            return []
+        g, src = self.graph, self.pose_of[d]
+        own = ~(1 << src)
+        occ = self._occupied(d)
+        found = walks_to_poses(g, src, spots, occ, self._home_mask(chain) & own, self.deadline)
+        if not found:
+            home = self._home_mask(set()) & own
+            for times in (1, 2):
+                keep = chain | {j for j in range(self.n) if self.displaced[j] >= times}
+                forbid = self._mask_of(keep) & own
+                found = walks_to_poses(g, src, spots, home, forbid, self.deadline)
+                if found:
+                    break
+        if not found:
+            return []
+        order = self._spot_order(d, list(found), extra={t: w[1] & occ for t, w in found.items()})
+        return [(t, found[t]) for t in order]
