@@ -27,6 +27,7 @@ import numpy as np
 import shapely
 
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.search.dense.bridge import bridge
 from rearrange.search.dense.reach import walks_to_poses
 from rearrange.search.dense.spots import SpotMaker
 from rearrange.search.parking import Place, Step
@@ -62,6 +63,7 @@ class Attempt:
         max_spots: int,
         steps_per_n: int = 6,
         noise: float = 0.0,
+        bridge_nodes: int = 150,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -81,12 +83,15 @@ class Attempt:
         self.spot_xy: list[tuple[float, float]] = []
         self._spot_index: dict[tuple[float, float], int] = {}
         self.steps: list[Step] = []
+        self.max_spots = max_spots
         self.maker = SpotMaker(instance.free_space, self.r, max_spots)
         self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
         for i, goals in deps.goals_on_walk.items():
             for j in goals:
                 self.waiting_on_goal[j].add(i)
         self.graphs = 0
+        self.bridge_nodes = bridge_nodes
+        self.bridges = self.bridged = 0  # stuck attempts handed to the bridge, and connected
         self.home_slack = 1
         self.home_depth = 2  # how deep a blocker brings the discs on its own walk home
         self.rollback = False
@@ -110,11 +115,13 @@ class Attempt:
                 mask |= 1 << p
         return mask
 
-    def _rebuild(self, prev: RegionGraph) -> None:
-        """The graph of the next turn: current centres, goals, spot candidates from ``prev``."""
+    def _rebuild(self, prev: RegionGraph, more: int = 1) -> None:
+        """The graph of the next turn: current centres, goals, spot candidates from ``prev``
+        (``more`` times as many as usual)."""
         n = self.n
         occupied = self._occupied()
         unfinished_goals = sum(1 << (n + j) for j in self._unfinished())
+        self.maker.max_spots = more * self.max_spots
         self.cands = self.maker.candidates(
             prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
         )
@@ -183,8 +190,35 @@ class Attempt:
             # behind the next disc that may still succeed; none left: the attempt fails
             nxt = next((k for k, d in enumerate(queue) if d not in failed), None)
             if nxt is None:
-                return None
+                return self._bridge_home()
             queue.insert(nxt + 1, i)
+        return AttemptResult(self.steps, self.spot_xy, self.graphs)
+
+    def _bridge_home(self) -> AttemptResult | None:
+        """Stuck: the rest of the plan from a bidirectional arrangement tree (:mod:`.bridge`)
+        on the current graph, or ``None`` when it does not connect either."""
+        if not self.bridge_nodes:
+            return None
+        n = self.n
+        self.bridges += 1
+        self._rebuild(self.graph, more=3)  # more spots than a turn needs
+        start = tuple(n + j if self.at_goal(j) else self.pose_of[j] for j in range(n))
+        goal = tuple(range(n, 2 * n))
+        stuck_places = list(self.places)
+        found = bridge(
+            self.graph, start, goal, self.spot_mask, self.rng, self.deadline, self.bridge_nodes
+        )
+        if found is None:
+            return None
+        for d, _src, dst in found:
+            if dst < n:  # back where it stood when the attempt got stuck
+                self.steps.append(Step(d, self.places[d], stuck_places[d]))
+                self.places[d] = stuck_places[d]
+                self.centres[d] = self.graph.poses[dst]
+                self.pose_of[d] = dst
+            else:
+                self._move(d, dst)
+        self.bridged += 1
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
     def _save(self) -> tuple:

@@ -65,6 +65,9 @@ class DenseOptions:
     spots: int = option(0, "spot candidates per turn (0: max(24, n))", ge=0, le=10_000)
     steps_per_n: int = option(6, "an attempt gives up after this many moves per disc", ge=1)
     noise: float = option(0.5, "noise on spot scores and order of the later attempts", ge=0)
+    bridge_nodes: int = option(
+        150, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
+    )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
@@ -172,6 +175,7 @@ def dense_plan(
                 opts.spots or max(24, n),
                 opts.steps_per_n,
                 noise,
+                opts.bridge_nodes,
             )
             k += 1
             stats["attempts"] += 1
@@ -186,6 +190,8 @@ def dense_plan(
                 ]
             res = attempt.run(order)
             stats["graphs"] += attempt.graphs
+            stats["bridges"] = stats.get("bridges", 0) + attempt.bridges
+            stats["bridged"] = stats.get("bridged", 0) + attempt.bridged
             if res is None:
                 continue
             steps = reverse_steps(res.steps) if backward else res.steps
