@@ -63,7 +63,7 @@ class Attempt:
         max_spots: int,
         steps_per_n: int = 6,
         noise: float = 0.0,
-        bridge_nodes: int = 150,
+        bridge_nodes: int = 500,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -92,6 +92,7 @@ class Attempt:
         self.graphs = 0
         self.bridge_nodes = bridge_nodes
         self.bridges = self.bridged = 0  # stuck attempts handed to the bridge, and connected
+        self.failure = ""  # why the attempt failed: "steps" (budget spent) or "stuck"
         self.home_slack = 1
         self.home_depth = 2  # how deep a blocker brings the discs on its own walk home
         self.rollback = False
@@ -179,6 +180,7 @@ class Attempt:
                     self._seen.add(key)
                     failed.clear()
             if len(self.steps) > self.max_steps:
+                self.failure = "steps"
                 return None
             displaced = [j for j in home if not self.at_goal(j) and j not in queue]
             for j in displaced:
@@ -190,13 +192,14 @@ class Attempt:
             # behind the next disc that may still succeed; none left: the attempt fails
             nxt = next((k for k, d in enumerate(queue) if d not in failed), None)
             if nxt is None:
-                return self._bridge_home()
+                return self._bridge_home("stuck")
             queue.insert(nxt + 1, i)
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
-    def _bridge_home(self) -> AttemptResult | None:
+    def _bridge_home(self, why: str) -> AttemptResult | None:
         """Stuck: the rest of the plan from a bidirectional arrangement tree (:mod:`.bridge`)
         on the current graph, or ``None`` when it does not connect either."""
+        self.failure = why
         if not self.bridge_nodes:
             return None
         n = self.n
@@ -219,6 +222,7 @@ class Attempt:
             else:
                 self._move(d, dst)
         self.bridged += 1
+        self.failure = ""
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
     def _save(self) -> tuple:

@@ -188,7 +188,7 @@ def bridge(
     free_poses: int,
     rng: np.random.Generator,
     deadline: Deadline,
-    max_nodes: int = 150,
+    max_nodes: int = 500,
     greedy: float = 0.3,
     nearest: int = 4,
     clear: float = 0.5,

@@ -66,7 +66,7 @@ class DenseOptions:
     steps_per_n: int = option(6, "an attempt gives up after this many moves per disc", ge=1)
     noise: float = option(0.5, "noise on spot scores and order of the later attempts", ge=0)
     bridge_nodes: int = option(
-        150, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
+        500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
     )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     reserve: float = option(
@@ -193,6 +193,8 @@ def dense_plan(
             stats["bridges"] = stats.get("bridges", 0) + attempt.bridges
             stats["bridged"] = stats.get("bridged", 0) + attempt.bridged
             if res is None:
+                key = f"failed_{attempt.failure}"
+                stats[key] = stats.get(key, 0) + 1
                 continue
             steps = reverse_steps(res.steps) if backward else res.steps
             problem = steps_problem(instance, res.spots)
