@@ -32,6 +32,9 @@ class SpotMaker:
         self.space = free_space
         self.r = r
         self.max_spots = max_spots
+        #: a face's shape -> its deep point inside the free space (or None); the faces far
+        #: from the discs that moved are the same from one turn's graph to the next
+        self._deep: dict[frozenset, tuple[float, float] | None] = {}
 
     def clear(self, p: tuple[float, float], centres: np.ndarray) -> bool:
         """Clear of every disc, or inside one disc's circle but not on top of it."""
@@ -62,17 +65,29 @@ class SpotMaker:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
-            poly = graph.face_polygon(f)
-            if poly.is_empty or poly.area <= 0:
-                continue
-            p = deep_point(poly, r)
-            if p is None or not self.space.contains(shapely.Point(p)):
+            p = self._deep_point(graph, f)
+            if p is None:
                 continue
             if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in chosen):
                 continue
             if self.clear(p, centres):
                 chosen.append(p)
         return chosen
+
+    def _deep_point(self, graph: RegionGraph, f: int) -> tuple[float, float] | None:
+        """Face ``f``'s deep point in the free space, remembered by the face's shape."""
+        key = face_key(graph, f)
+        if key is not None and key in self._deep:
+            return self._deep[key]
+        poly = graph.face_polygon(f)
+        p = None
+        if not poly.is_empty and poly.area > 0:
+            p = deep_point(poly, self.r)
+            if p is not None and not self.space.contains(shapely.Point(p)):
+                p = None
+        if key is not None:
+            self._deep[key] = p
+        return p
 
     def score(
         self,
@@ -92,3 +107,36 @@ class SpotMaker:
             cost += max(0.0, 1.0 - near / (2 * r))
         cost += 0.02 * float(np.hypot(*(p - here))) / r
         return cost
+
+
+def face_key(graph: RegionGraph, f: int) -> frozenset | None:
+    """The shape of face ``f`` as a set of its boundary pieces (rounded): the vertex of each
+    straight piece, the circle and angles of each arc.  Equal keys, equal faces (in the
+    graphs of one free space); ``None`` without a subdivision."""
+    sub = graph._sub
+    if sub is None:
+        return None
+    items: list[tuple] = [(sub.origin, sub.scale)]
+    for first in sub.face_cycles[f]:
+        he = first
+        while True:
+            e = he >> 1
+            c = int(sub.e_circle[e])
+            if c < 0:
+                u = sub.e_u[e] if he % 2 == 0 else sub.e_v[e]
+                items.append((round(float(sub.vx[u]), 6), round(float(sub.vy[u]), 6)))
+            else:
+                cx, cy = sub.centers[c]
+                items.append(
+                    (
+                        round(float(cx), 6),
+                        round(float(cy), 6),
+                        round(float(sub.e_t0[e]), 6),
+                        round(float(sub.e_t1[e]), 6),
+                        he % 2,
+                    )
+                )
+            he = int(sub.he_next[he])
+            if he == first:
+                break
+    return frozenset(items)
