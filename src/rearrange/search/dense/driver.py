@@ -62,7 +62,9 @@ class DenseOptions:
     order_seconds: float = option(
         1.0, "CP-SAT's deterministic time for each direction's arrival order", ge=0, le=600
     )
-    spots: int = option(0, "spot candidates per turn (0: max(24, n))", ge=0, le=10_000)
+    spots: int = option(
+        0, "spot candidates per turn (0: max(24, n); density >= 1/3: max(60, 2n))", ge=0, le=10_000
+    )
     steps_per_n: int = option(6, "an attempt gives up after this many moves per disc", ge=1)
     noise: float = option(0.5, "noise on spot scores and order of the later attempts", ge=0)
     bridge_nodes: int = option(
@@ -72,6 +74,16 @@ class DenseOptions:
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
     )
+
+
+def default_spots(instance: Instance) -> int:
+    """Spot candidates per turn: ``max(24, n)``; on a full shelf (density >= 1/3, where
+    the free faces are small and scattered) ``max(60, 2n)``, measured to solve more there
+    (``benchmarks/results/dense_bridge.txt``) while costing transfers at lower density."""
+    n = instance.n
+    area = instance.workspace_polygon.area
+    density = n * math.pi * float(instance.radius) ** 2 / area if area > 0 else 0.0
+    return max(60, 2 * n) if density >= 1 / 3 else max(24, n)
 
 
 def swapped(instance: Instance) -> Instance:
@@ -172,7 +184,7 @@ def dense_plan(
                 d.graph,
                 rng,
                 inner,
-                opts.spots or max(24, n),
+                opts.spots or default_spots(instance),
                 opts.steps_per_n,
                 noise,
                 opts.bridge_nodes,
