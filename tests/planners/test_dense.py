@@ -45,3 +45,13 @@ def test_capabilities_say_no_sampled_buffers_and_no_infeasible():
 def test_bad_option_is_a_planner_option_error():
     with pytest.raises(PlannerOptionError):
         get_planner("dense")(attempts=-2)
+
+
+def test_a_jammed_shelf_is_finished_by_the_bridge_and_checked():
+    # D = 0.4, 10 large discs: the first attempts get stuck (no disc left can take its turn);
+    # the bidirectional arrangement tree finishes one of them, the plan passes the checker
+    inst = generate_instance(10, 0.4, seed=1)
+    out = solve_outcome(inst, planner="dense", time_limit=None, seed=0)
+    assert out.plan.status == "solved"
+    assert out.report.valid and out.report.solved
+    assert out.plan.stats["failed_stuck"] >= 1 and out.plan.stats["bridged"] >= 1
