@@ -48,10 +48,17 @@ def test_bad_option_is_a_planner_option_error():
 
 
 def test_a_jammed_shelf_is_finished_by_the_bridge_and_checked():
-    # D = 0.4, 10 large discs: the first attempts get stuck (no disc left can take its turn);
-    # the bidirectional arrangement tree finishes one of them, the plan passes the checker
-    inst = generate_instance(10, 0.4, seed=1)
+    # D = 0.4, 10 large discs: attempts get stuck (no disc left can take its turn); without
+    # the bridge 13 attempts in 20 s found no plan (benchmarks/results/dense_bridge.txt), with
+    # it the bidirectional arrangement tree finishes the fourth, and the plan passes the checker
+    inst = generate_instance(10, 0.4, seed=2)
     out = solve_outcome(inst, planner="dense", time_limit=None, seed=0)
     assert out.plan.status == "solved"
     assert out.report.valid and out.report.solved
     assert out.plan.stats["failed_stuck"] >= 1 and out.plan.stats["bridged"] >= 1
+
+
+def test_without_the_bridge_a_stuck_attempt_fails():
+    inst = generate_instance(10, 0.4, seed=2)
+    out = solve_outcome(inst, planner="dense", params={"bridge_nodes": 0}, time_limit=3, seed=0)
+    assert out.plan.stats.get("bridged", 0) == 0
