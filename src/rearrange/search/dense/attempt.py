@@ -13,8 +13,13 @@ centres, the goals and spot candidates (:class:`~rearrange.search.dense.spots.Sp
 3. the disc goes home.
 
 A disc parked during a turn goes home when its own turn comes.  A turn that fails sends its
-disc behind the next one; an attempt fails when every remaining disc fails in a row or the
-step budget is spent.  Every move is a query on the exact region graph of the arrangement at
+disc behind the next one.  When every remaining disc fails in a row the attempt is *stuck*:
+it hands the arrangement to :func:`~rearrange.search.dense.bridge.bridge` (a bidirectional
+tree over arrangements, on a graph with three times the spot candidates) and fails only
+when that does not connect either, or when the step budget is spent.  A blocker that must
+go to a spot it cannot reach directly gets its walks to every spot from one search
+(:func:`~rearrange.search.dense.reach.walks_to_poses`), a spot's score plus the discs on
+its walk choosing the spot.  Every move is a query on the exact region graph of the arrangement at
 that moment, so the path realization afterwards cannot fail.
 """
 

@@ -8,10 +8,12 @@ follow TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`: the e
 feedback set of the lower bound parked, the rest in a topological order of the dependency
 graph without it; a feedback set of the swapped instance too, whose graph is the reverse),
 the next two the CP-SAT order, both without noise; later ones alternate the two orders with
-seeded noise on the order and the spot scores.  Each
-plan is checked on the region graph of the final problem (starts, goals, spots used),
-shortened (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves,
-so a parked disc's two moves become one where the plan allows) and the fewest transfers are
+seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
+spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per tree
+(:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
+final problem (starts, goals, spots used), shortened
+(:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
+parked disc's two moves become one where the plan allows) and the fewest transfers are
 kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
 (or at once when the plan meets the lower bound); with it, it goes on until the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
