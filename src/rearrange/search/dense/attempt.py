@@ -13,8 +13,13 @@ centres, the goals and spot candidates (:class:`~rearrange.search.dense.spots.Sp
 3. the disc goes home.
 
 A disc parked during a turn goes home when its own turn comes.  A turn that fails sends its
-disc behind the next one; an attempt fails when every remaining disc fails in a row or the
-step budget is spent.  Every move is a query on the exact region graph of the arrangement at
+disc behind the next one.  When every remaining disc fails in a row the attempt is *stuck*:
+it hands the arrangement to :func:`~rearrange.search.dense.bridge.bridge` (a bidirectional
+tree over arrangements, on a graph with three times the spot candidates) and fails only
+when that does not connect either, or when the step budget is spent.  A blocker that must
+go to a spot it cannot reach directly gets its walks to every spot from one search
+(:func:`~rearrange.search.dense.reach.walks_to_poses`), a spot's score plus the discs on
+its walk choosing the spot.  Every move is a query on the exact region graph of the arrangement at
 that moment, so the path realization afterwards cannot fail.
 """
 
@@ -27,6 +32,8 @@ import numpy as np
 import shapely
 
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.search.dense.bridge import bridge
+from rearrange.search.dense.reach import walks_to_poses
 from rearrange.search.dense.spots import SpotMaker
 from rearrange.search.parking import Place, Step
 from rearrange.search.walks import min_constraint_walk
@@ -61,6 +68,7 @@ class Attempt:
         max_spots: int,
         steps_per_n: int = 6,
         noise: float = 0.0,
+        bridge_nodes: int = 500,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -80,12 +88,16 @@ class Attempt:
         self.spot_xy: list[tuple[float, float]] = []
         self._spot_index: dict[tuple[float, float], int] = {}
         self.steps: list[Step] = []
+        self.max_spots = max_spots
         self.maker = SpotMaker(instance.free_space, self.r, max_spots)
         self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
         for i, goals in deps.goals_on_walk.items():
             for j in goals:
                 self.waiting_on_goal[j].add(i)
         self.graphs = 0
+        self.bridge_nodes = bridge_nodes
+        self.bridges = self.bridged = 0  # stuck attempts handed to the bridge, and connected
+        self.failure = ""  # why the attempt failed: "steps" (budget spent) or "stuck"
         self.home_slack = 1
         self.home_depth = 2  # how deep a blocker brings the discs on its own walk home
         self.rollback = False
@@ -109,11 +121,13 @@ class Attempt:
                 mask |= 1 << p
         return mask
 
-    def _rebuild(self, prev: RegionGraph) -> None:
-        """The graph of the next turn: current centres, goals, spot candidates from ``prev``."""
+    def _rebuild(self, prev: RegionGraph, more: int = 1) -> None:
+        """The graph of the next turn: current centres, goals, spot candidates from ``prev``
+        (``more`` times as many as usual)."""
         n = self.n
         occupied = self._occupied()
         unfinished_goals = sum(1 << (n + j) for j in self._unfinished())
+        self.maker.max_spots = more * self.max_spots
         self.cands = self.maker.candidates(
             prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
         )
@@ -171,6 +185,7 @@ class Attempt:
                     self._seen.add(key)
                     failed.clear()
             if len(self.steps) > self.max_steps:
+                self.failure = "steps"
                 return None
             displaced = [j for j in home if not self.at_goal(j) and j not in queue]
             for j in displaced:
@@ -182,8 +197,37 @@ class Attempt:
             # behind the next disc that may still succeed; none left: the attempt fails
             nxt = next((k for k, d in enumerate(queue) if d not in failed), None)
             if nxt is None:
-                return None
+                return self._bridge_home("stuck")
             queue.insert(nxt + 1, i)
+        return AttemptResult(self.steps, self.spot_xy, self.graphs)
+
+    def _bridge_home(self, why: str) -> AttemptResult | None:
+        """Stuck: the rest of the plan from a bidirectional arrangement tree (:mod:`.bridge`)
+        on the current graph, or ``None`` when it does not connect either."""
+        self.failure = why
+        if not self.bridge_nodes:
+            return None
+        n = self.n
+        self.bridges += 1
+        self._rebuild(self.graph, more=3)  # more spots than a turn needs
+        start = tuple(n + j if self.at_goal(j) else self.pose_of[j] for j in range(n))
+        goal = tuple(range(n, 2 * n))
+        stuck_places = list(self.places)
+        found = bridge(
+            self.graph, start, goal, self.spot_mask, self.rng, self.deadline, self.bridge_nodes
+        )
+        if found is None:
+            return None
+        for d, _src, dst in found:
+            if dst < n:  # back where it stood when the attempt got stuck
+                self.steps.append(Step(d, self.places[d], stuck_places[d]))
+                self.places[d] = stuck_places[d]
+                self.centres[d] = self.graph.poses[dst]
+                self.pose_of[d] = dst
+            else:
+                self._move(d, dst)
+        self.bridged += 1
+        self.failure = ""
         return AttemptResult(self.steps, self.spot_xy, self.graphs)
 
     def _save(self) -> tuple:
@@ -281,7 +325,11 @@ class Attempt:
             self._walk_lines = shapely.MultiLineString(segs) if segs else shapely.Point()
         return self._walk_lines
 
-    def _spot_order(self, b: int, spots: list[int]) -> list[int]:
+    def _spot_order(
+        self, b: int, spots: list[int], extra: dict[int, int] | None = None
+    ) -> list[int]:
+        """``spots`` best first for disc ``b`` (``extra``: occupied poses on the way there,
+        each costing one)."""
         n = self.n
         goals_left = np.asarray(
             [self.goals[j] for j in self._unfinished() if j != b], dtype=float
@@ -292,6 +340,8 @@ class Attempt:
         for s in spots:
             p = np.asarray(self.cands[s - 2 * n])
             cost = self.maker.score(p, goals_left, lines, here)
+            if extra is not None:
+                cost += extra[s].bit_count()
             if self.noise:
                 cost += self.noise * float(self.rng.random())
             scored.append((cost, s))
@@ -348,12 +398,8 @@ class Attempt:
             return False
         free = self.spot_mask & ~avoid & ~occ
         spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (free >> p) & 1]
-        for t in self._spot_order(b, spots)[:3]:
+        for t, (_walk, touched) in self._ways_to_spots(b, spots, chain | {b})[:3]:
             self.deadline.check()
-            found = self._walk(b, t, chain | {b})
-            if found is None:
-                continue
-            touched = found[1]
             sub = self._blockers(b, touched)
             if any(s in chain for s in sub):
                 continue
@@ -368,3 +414,30 @@ class Attempt:
                 return True
             return False
         return False
+
+    def _ways_to_spots(
+        self, d: int, spots: list[int], chain: set[int]
+    ) -> list[tuple[int, tuple[tuple[int, ...], int]]]:
+        """Disc ``d``'s walks to the spots it can reach by clearing others, best first.
+
+        One multi-target search (:func:`~rearrange.search.dense.reach.walks_to_poses`) with
+        the passes of :meth:`_walk`; a spot's cost is its score plus the discs on its walk.
+        """
+        if not spots:
+            return []
+        g, src = self.graph, self.pose_of[d]
+        own = ~(1 << src)
+        occ = self._occupied(d)
+        found = walks_to_poses(g, src, spots, occ, self._home_mask(chain) & own, self.deadline)
+        if not found:
+            home = self._home_mask(set()) & own
+            for times in (1, 2):
+                keep = chain | {j for j in range(self.n) if self.displaced[j] >= times}
+                forbid = self._mask_of(keep) & own
+                found = walks_to_poses(g, src, spots, home, forbid, self.deadline)
+                if found:
+                    break
+        if not found:
+            return []
+        order = self._spot_order(d, list(found), extra={t: w[1] & occ for t, w in found.items()})
+        return [(t, found[t]) for t in order]
