@@ -19,6 +19,7 @@ Run:  ``python benchmarks/bench_dense.py`` (20 per cell, 60 s: many hours on 2 c
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import sys
 import time
@@ -52,6 +53,20 @@ def parse_cells(text: str) -> list[tuple[float, int]]:
     return cells
 
 
+def parse_params(items: list[str]) -> dict:
+    """``["optimize=true", "spots=80"]`` as a parameter dictionary (values read as JSON)."""
+    params = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--param: expected KEY=VALUE, got {item!r}")
+        try:
+            params[key] = json.loads(value)
+        except json.JSONDecodeError:
+            params[key] = value
+    return params
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4 instances per cell, 30 s limit")
@@ -59,23 +74,37 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=float, default=None, help="seconds per run")
     ap.add_argument("--cells", type=parse_cells, default=None, help="e.g. 0.3:30,0.4:20")
     ap.add_argument("--planners", default=",".join(PLANNERS))
+    ap.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a planner parameter for every planner (JSON value), e.g. optimize=true",
+    )
     args = ap.parse_args(argv)
+    params = parse_params(args.param)
     per_cell = args.per_cell or (4 if args.quick else 20)
     limit = args.limit or (30.0 if args.quick else 60.0)
     cells = args.cells or CELLS
     planners = [p for p in args.planners.split(",") if p]
-    print(f"# bench_dense: {per_cell} per cell, {limit:g} s limit, seed 0", flush=True)
-    print("| D | n | planner | solved | transfers / LB (mean, max) | median s | first plan s |")
-    print("|---|---|---|---|---|---|---|", flush=True)
+    extra = f", parameters {params}" if params else ""
+    print(f"# bench_dense: {per_cell} per cell, {limit:g} s limit, seed 0{extra}", flush=True)
+    print(
+        "| D | n | planner | solved | transfers / LB (mean, max) | median s | first plan s "
+        "| first plan / LB |"
+    )
+    print("|---|---|---|---|---|---|---|---|", flush=True)
     for density, n in cells:
         instances = [generate_instance(n, density, seed=s) for s in range(per_cell)]
         bounds = [lower_bound(inst).value for inst in instances]
         for planner in planners:
-            ratios, times, firsts = [], [], []
+            ratios, times, firsts, first_ratios = [], [], [], []
             solved = 0
             for inst, lb in zip(instances, bounds, strict=True):
                 t0 = time.perf_counter()
-                out = solve_outcome(inst, planner=planner, time_limit=limit, seed=0)
+                out = solve_outcome(
+                    inst, planner=planner, time_limit=limit, seed=0, params=params or None
+                )
                 took = time.perf_counter() - t0
                 ok = out.plan.status == "solved"
                 solved += ok
@@ -85,6 +114,9 @@ def main(argv: list[str] | None = None) -> int:
                     first = out.plan.stats.get("first_plan_seconds")
                     if first is not None:
                         firsts.append(first)
+                        count = out.plan.stats.get("first_plan_transfers")
+                        if count:
+                            first_ratios.append(count / max(lb, 1))
                 print(
                     f"  # D={density} n={n} {planner}: {out.plan.status} "
                     f"{out.plan.stats['transfers']} transfers, LB {lb}, {took:.1f} s",
@@ -93,9 +125,10 @@ def main(argv: list[str] | None = None) -> int:
                 )
             ratio = f"{statistics.mean(ratios):.2f}, {max(ratios):.2f}" if ratios else "-"
             first = f"{statistics.median(firsts):.1f}" if firsts else "-"
+            first_ratio = f"{statistics.mean(first_ratios):.2f}" if first_ratios else "-"
             print(
                 f"| {density} | {n} | {planner} | {100 * solved / per_cell:.0f} % | {ratio} "
-                f"| {statistics.median(times):.1f} | {first} |",
+                f"| {statistics.median(times):.1f} | {first} | {first_ratio} |",
                 flush=True,
             )
     return 0
