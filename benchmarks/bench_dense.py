@@ -24,7 +24,7 @@ import statistics
 import sys
 import time
 
-from rearrange.generation import generate_instance
+from rearrange.generation import GenerationError, generate_instance
 from rearrange.pipeline import solve_outcome
 from rearrange.search.lower_bound import lower_bound
 
@@ -51,6 +51,20 @@ def parse_cells(text: str) -> list[tuple[float, int]]:
         except ValueError:
             raise SystemExit(f"--cells: expected DENSITY:N[,DENSITY:N...], got {part!r}") from None
     return cells
+
+
+def draw_instances(n: int, density: float, count: int) -> list:
+    """``count`` instances from seeds 0, 1, ...; a seed whose random placement jams (near
+    density 0.45 some do) is skipped and said on stderr, at most ``10 * count`` seeds tried."""
+    out = []
+    for seed in range(10 * count):
+        if len(out) == count:
+            break
+        try:
+            out.append(generate_instance(n, density, seed=seed))
+        except GenerationError as err:
+            print(f"  # D={density} n={n} seed {seed} skipped: {err}", file=sys.stderr)
+    return out
 
 
 def parse_params(items: list[str]) -> dict:
@@ -95,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     print("|---|---|---|---|---|---|---|---|", flush=True)
     for density, n in cells:
-        instances = [generate_instance(n, density, seed=s) for s in range(per_cell)]
+        instances = draw_instances(n, density, per_cell)
         bounds = [lower_bound(inst).value for inst in instances]
         for planner in planners:
             ratios, times, firsts, first_ratios = [], [], [], []
@@ -126,8 +140,9 @@ def main(argv: list[str] | None = None) -> int:
             ratio = f"{statistics.mean(ratios):.2f}, {max(ratios):.2f}" if ratios else "-"
             first = f"{statistics.median(firsts):.1f}" if firsts else "-"
             first_ratio = f"{statistics.mean(first_ratios):.2f}" if first_ratios else "-"
+            share = 100 * solved / max(len(instances), 1)
             print(
-                f"| {density} | {n} | {planner} | {100 * solved / per_cell:.0f} % | {ratio} "
+                f"| {density} | {n} | {planner} | {share:.0f} % | {ratio} "
                 f"| {statistics.median(times):.1f} | {first} | {first_ratio} |",
                 flush=True,
             )
