@@ -46,6 +46,7 @@ class ClearingPlanner(Planner):
         complete=False,
         optimal=False,
         notes="buffers chosen during the search, not sampled; its infeasible is no proof",
+        mixed_radii=True,
         candidate_buffers=False,
     )
 

@@ -59,6 +59,9 @@ import shapely
 from rearrange.bits import bits
 from rearrange.deadline import Deadline
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.radius_graphs import mover_graph, query, reachable_poses
+from rearrange.search.clearing_blockage import Blockage
+from rearrange.search.clearing_radii import spots_problem, step_graphs
 from rearrange.search.dfs_dp import MonotoneSearch
 from rearrange.search.parking import (
     ParkedPlan,
@@ -73,6 +76,9 @@ from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
     from rearrange.instance import Instance
+    from rearrange.radius_graphs import RadiusGraphs
+
+    StepGraph = RegionGraph | RadiusGraphs
 
 __all__ = ["ClearingOptions", "ClearingSearch", "clearing_plan"]
 
@@ -82,7 +88,7 @@ class _Previous:
     """The previous step's graph, what is occupied in its pose indices now (and by which
     disc), its spots, and the pose the moved disc left."""
 
-    graph: RegionGraph
+    graph: StepGraph
     occupied: int
     disc_on: dict[int, int]
     spots: list[tuple[float, float]]
@@ -147,14 +153,25 @@ class ClearingSearch:
         self.deadline = deadline
         self.opts = opts = options or ClearingOptions()
         self.n = instance.n
-        self.r = float(instance.radius)
+        #: discs of different sizes: each move decided in the mover's graph (clearing_radii)
+        self.mixed = instance.radius is None
+        radii = [float(r) for r in instance.radii] if self.mixed else []
+        self.r = min(radii) if self.mixed else float(instance.radius)
         self.space = instance.free_space
+        #: the radii spots are sampled for, each with the number of spots chosen up to it
+        max_spots = opts.spots or max(24, self.n)
+        self.spot_radii = (
+            [(max(radii), max_spots // 2), (self.r, max_spots)]
+            if self.mixed
+            else [(self.r, max_spots)]
+        )
+        self._spaces = {self.r: self.space}
         self.goals_xy = np.asarray(instance.goals, dtype=float)
-        self.max_spots = opts.spots or max(24, self.n)
         # without a deadline a hopeless instance must still end
         unbounded = not math.isfinite(deadline.at)
         self.attempts = opts.attempts or (100 if unbounded else 1 << 62)
         self.spot_xy: list[tuple[float, float]] = []  # every parking spot used, by index
+        self.spot_owner: list[int] = []  # the disc parked on each spot
         self.stats = {"steps": 0, "restarts": 0, "graphs": 0, "monotone_calls": 0}
 
     # ------------------------------------------------------------------ driver
@@ -220,7 +237,7 @@ class ClearingSearch:
             disc_on[pose] = obj
             occupied = ((1 << n) - 1) & ~(1 << obj) | (1 << pose)
             prev = _Previous(graph, occupied, disc_on, spot_places, obj)
-            dst = self._place_of(pose, spot_places)
+            dst = self._place_of(pose, spot_places, obj)
             steps.append(Step(obj, arr.places[obj], dst))
             arr.places[obj] = dst
             arr.centres[obj] = self._xy(dst)
@@ -238,16 +255,33 @@ class ClearingSearch:
             return self.goals_xy[i]
         return np.asarray(self.spot_xy[i], dtype=float)
 
-    def _place_of(self, pose: int, spot_places: list[tuple[float, float]]) -> Place:
+    def _place_of(self, pose: int, spot_places: list[tuple[float, float]], obj: int) -> Place:
+        """The place of ``pose`` for disc ``obj``; a spot becomes a new one, ``obj``'s."""
         n = self.n
         if n <= pose < 2 * n:
             return ("g", pose - n)
         self.spot_xy.append(spot_places[pose - 2 * n])
+        self.spot_owner.append(obj)
         return ("b", len(self.spot_xy) - 1)
+
+    def _build(self, centres: np.ndarray, spots: list[tuple[float, float]]) -> StepGraph:
+        """The graph of one step: one region graph, or one per radius (discs of different
+        sizes, :func:`~rearrange.search.clearing_radii.step_graphs`)."""
+        self.stats["graphs"] += 1
+        if self.mixed:
+            return step_graphs(self.instance, centres, np.asarray(spots, dtype=float))
+        poses = np.vstack([centres, self.goals_xy, np.asarray(spots, dtype=float).reshape(-1, 2)])
+        return RegionGraph.build(self.space, poses, self.r, self.deadline)
+
+    def _space_for(self, r: float):
+        """Where the centre of a disc of radius ``r`` may be."""
+        if r not in self._spaces:
+            self._spaces[r] = self.instance.free_space_for(r)
+        return self._spaces[r]
 
     def _graph(
         self, arr: _Arrangement, prev: _Previous | None
-    ) -> tuple[RegionGraph, list[tuple[float, float]]]:
+    ) -> tuple[StepGraph, list[tuple[float, float]]]:
         """The region graph of the current centres (poses ``0..n-1``), the goals and spots.
 
         After the first step the spots come from the previous step's graph (its circles hold
@@ -255,27 +289,27 @@ class ClearingSearch:
         plus new ones in the faces the moved disc has just left.
         """
         n = self.n
-        base = np.vstack([arr.centres, self.goals_xy])
         if prev is None:
-            first = RegionGraph.build(self.space, base, self.r, self.deadline)
-            self.stats["graphs"] += 1
+            first = self._build(arr.centres, [])
             spots = self._spots(first, (1 << n) - 1, {i: i for i in range(n)}, arr, [], -1)
         else:
-            kept = [p for p in prev.spots if self._spot_ok(p, arr.centres)]
+            kept = [p for p in prev.spots if self._spot_ok(p, arr.centres, self.r)]
             spots = self._spots(prev.graph, prev.occupied, prev.disc_on, arr, kept, prev.freed)
-        self.stats["graphs"] += 1
-        poses = np.vstack([base, np.asarray(spots, dtype=float).reshape(-1, 2)])
-        return RegionGraph.build(self.space, poses, self.r, self.deadline), spots
+        return self._build(arr.centres, spots), spots
 
-    def _spot_ok(self, p: tuple[float, float], centres: np.ndarray) -> bool:
-        """Clear of every disc, or inside one disc's circle but not on top of it."""
+    def _spot_ok(self, p: tuple[float, float], centres: np.ndarray, r: float) -> bool:
+        """Clear of every disc for a disc of radius ``r``, or inside one disc's circle but
+        not on top of it."""
         d = np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
-        near = d < 2 * self.r * (1 + 1e-3)
-        return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * self.r)
+        if self.mixed:
+            near = d < (r + np.asarray(self.instance.radii, dtype=float)) * (1 + 1e-3)
+        else:
+            near = d < 2 * self.r * (1 + 1e-3)
+        return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * r)
 
     def _spots(
         self,
-        graph: RegionGraph,
+        graph: StepGraph,
         occupied: int,
         disc_on: dict[int, int],
         arr: _Arrangement,
@@ -287,35 +321,40 @@ class ClearingSearch:
         Only faces covered by pose ``freed`` are looked at when it is given (``>= 0``).  Faces
         covering fewer unfinished goals, then fewer poses, come first; each gives its pole of
         inaccessibility, kept when :meth:`_spot_ok` and at least ``r`` from the other spots.
+        Discs of different sizes: first in the graph of the largest radius (up to half the
+        spots), then of the smallest, each with its own ``r`` (:attr:`spot_radii`).
         """
         n = self.n
         unfinished_goals = sum(1 << (n + i) for i in range(n) if not arr.at_goal(i))
-        cands = [
-            ((label & unfinished_goals).bit_count(), label.bit_count(), f)
-            for f, label in enumerate(graph.labels)
-            if (freed < 0 or (label >> freed) & 1) and (label & occupied).bit_count() <= 1
-        ]
-        cands.sort()
         chosen = list(kept)
-        for _, _, f in cands:
-            if len(chosen) >= self.max_spots:
-                break
-            self.deadline.check()
-            poly = graph.face_polygon(f)
-            if poly.is_empty or poly.area <= 0:
-                continue
-            p = deep_point(poly, self.r)
-            if p is None or not self.space.contains(shapely.Point(p)):
-                continue
-            if any(math.hypot(p[0] - x, p[1] - y) < self.r for x, y in chosen):
-                continue
-            if self._spot_ok(p, arr.centres):
-                chosen.append(p)
+        for r, limit in self.spot_radii:
+            g = graph.problem.graph_for_radius(r, self.deadline) if self.mixed else graph
+            space = self._space_for(r)
+            cands = [
+                ((label & unfinished_goals).bit_count(), label.bit_count(), f)
+                for f, label in enumerate(g.labels)
+                if (freed < 0 or (label >> freed) & 1) and (label & occupied).bit_count() <= 1
+            ]
+            cands.sort()
+            for _, _, f in cands:
+                if len(chosen) >= limit:
+                    break
+                self.deadline.check()
+                poly = g.face_polygon(f)
+                if poly.is_empty or poly.area <= 0:
+                    continue
+                p = deep_point(poly, r)
+                if p is None or not space.contains(shapely.Point(p)):
+                    continue
+                if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in chosen):
+                    continue
+                if self._spot_ok(p, arr.centres, r):
+                    chosen.append(p)
         return chosen
 
     # ------------------------------------------------------------------ one step
     def _finish(
-        self, graph: RegionGraph, arr: _Arrangement, spot_places: list[tuple[float, float]]
+        self, graph: StepGraph, arr: _Arrangement, spot_places: list[tuple[float, float]]
     ) -> list[Step] | None:
         """Monotone moves from here to the goals, when a small search finds them."""
         n = self.n
@@ -329,11 +368,11 @@ class ClearingSearch:
             return None
         out = []
         for m in res.moves or []:
-            src = arr.places[m.obj] if m.src < n else self._place_of(m.src, spot_places)
-            out.append(Step(m.obj, src, self._place_of(m.dst, spot_places)))
+            src = arr.places[m.obj] if m.src < n else self._place_of(m.src, spot_places, m.obj)
+            out.append(Step(m.obj, src, self._place_of(m.dst, spot_places, m.obj)))
         return out
 
-    def _walks(self, graph: RegionGraph, arr: _Arrangement) -> _Blockage | None:
+    def _walks(self, graph: StepGraph, arr: _Arrangement) -> Blockage | None:
         """Every unfinished disc's minimum-constraint walk home, or ``None`` if one has none.
 
         Walks count the other discs and the other unfinished goals alike, so they avoid the
@@ -343,15 +382,17 @@ class ClearingSearch:
         occupied = (1 << n) - 1
         unfinished = [j for j in range(n) if not arr.at_goal(j)]
         goals = sum(1 << (n + j) for j in unfinished)
-        out = _Blockage(occupied, goals, self.opts.block_weight, self.opts.goal_weight)
+        out = Blockage(occupied, goals, self.opts.block_weight, self.opts.goal_weight)
         for j in unfinished:
-            found = min_constraint_walk(graph, j, n + j, out.counted(j), deadline=self.deadline)
+            found = min_constraint_walk(
+                mover_graph(graph, j), j, n + j, out.counted(j), deadline=self.deadline
+            )
             if found is None:
                 return None
             out.touched[j] = found[1]
         return out
 
-    def _focus_order(self, blk: _Blockage) -> list[int]:
+    def _focus_order(self, blk: Blockage) -> list[int]:
         """The blocked discs, fewest blockers first (ties: the seeded generator)."""
         stuck = [j for j in blk.touched if blk.blocked(j)]
         keys = {j: (blk.blocked(j).bit_count(), self.rng.random()) for j in stuck}
@@ -359,10 +400,10 @@ class ClearingSearch:
 
     def _parking(
         self,
-        graph: RegionGraph,
+        graph: StepGraph,
         arr: _Arrangement,
         n_spots: int,
-        blk: _Blockage,
+        blk: Blockage,
         movers: set[int],
         avoid: int = 0,
     ) -> list[tuple[float, int, int]]:
@@ -375,7 +416,7 @@ class ClearingSearch:
         spot_mask = (((1 << n_spots) - 1) << (2 * n)) & ~avoid
         rough: list[tuple[float, int, int]] = []
         for k in movers:
-            reach = graph.reachable_poses(k, blk.occupied & ~(1 << k)) & spot_mask
+            reach = reachable_poses(graph, k, blk.occupied & ~(1 << k), k) & spot_mask
             own = -blk.cost(k) if k in blk.touched else 1.0  # its own walk, found below
             for c in bits(reach):
                 noise = 0.1 * self.rng.random()
@@ -383,7 +424,9 @@ class ClearingSearch:
         rough.sort()
         out = []
         for score, k, c in rough[: self.opts.refine]:
-            found = min_constraint_walk(graph, c, n + k, blk.counted(k), deadline=self.deadline)
+            found = min_constraint_walk(
+                mover_graph(graph, k), c, n + k, blk.counted(k), deadline=self.deadline
+            )
             if found is not None:
                 out.append((score + blk.walk_cost(found[1], k), k, c))
         out.sort()
@@ -391,10 +434,10 @@ class ClearingSearch:
 
     def _choose(
         self,
-        graph: RegionGraph,
+        graph: StepGraph,
         arr: _Arrangement,
         spot_places: list[tuple[float, float]],
-        blk: _Blockage,
+        blk: Blockage,
         visited: set[bytes],
         last_obj: int,
     ) -> tuple[int, int] | None:
@@ -402,7 +445,7 @@ class ClearingSearch:
         n = self.n
         options: list[tuple[float, int, int]] = []
         for j in blk.touched:
-            if blk.blocked(j) == 0 and graph.query(j, n + j, blk.occupied & ~(1 << j)).ok:
+            if blk.blocked(j) == 0 and query(graph, j, n + j, blk.occupied & ~(1 << j), j).ok:
                 gain = blk.others_change(j, n + j)
                 # A goal on another disc's walk is taken last: that disc should pass first.
                 score = (
@@ -425,10 +468,10 @@ class ClearingSearch:
 
     def _focus_move(
         self,
-        graph: RegionGraph,
+        graph: StepGraph,
         arr: _Arrangement,
         spot_places: list[tuple[float, float]],
-        blk: _Blockage,
+        blk: Blockage,
         j: int,
         pinned: set[int],
     ) -> tuple[int, int] | None:
@@ -445,10 +488,10 @@ class ClearingSearch:
 
     def _clear(
         self,
-        graph: RegionGraph,
+        graph: StepGraph,
         arr: _Arrangement,
         n_spots: int,
-        blk: _Blockage,
+        blk: Blockage,
         x: int,
         targets: int | None,
         avoid: int,
@@ -461,13 +504,14 @@ class ClearingSearch:
         forbidden = sum(1 << k for k in pinned)
         others = blk.occupied & ~(1 << x)
         counted = blk.counted(x) & ~forbidden
+        own = mover_graph(graph, x)
         if targets is None:
-            found = min_constraint_walk(graph, x, n + x, counted, forbidden, deadline=self.deadline)
+            found = min_constraint_walk(own, x, n + x, counted, forbidden, deadline=self.deadline)
             dest = n + x
         else:
             found, dest = None, -1
             for c in list(bits(targets))[: self.opts.refine]:
-                w = min_constraint_walk(graph, x, c, counted, forbidden, deadline=self.deadline)
+                w = min_constraint_walk(own, x, c, counted, forbidden, deadline=self.deadline)
                 if w is not None and (
                     found is None or (w[1] & others).bit_count() < (found[1] & others).bit_count()
                 ):
@@ -477,7 +521,7 @@ class ClearingSearch:
         touched = found[1]
         blockers = touched & others & ~forbidden
         if blockers == 0:
-            return (x, dest) if graph.query(x, dest, others).ok else None
+            return (x, dest) if query(graph, x, dest, others, x).ok else None
         movers = set(bits(blockers)) - pinned
         options = self._parking(graph, arr, n_spots, blk, movers, avoid=avoid | touched)
         if options:
@@ -493,58 +537,6 @@ class ClearingSearch:
             if move is not None:
                 return move
         return None
-
-
-class _Blockage:
-    """The potential of an arrangement: per unfinished disc, what its walk home passes.
-
-    A walk's cost is ``block_weight`` per disc standing on it plus ``goal_weight`` per other
-    unfinished goal on it (a place that will be taken).  The potential is the sum over the
-    unfinished discs of ``1 + cost``.
-    """
-
-    def __init__(self, occupied: int, goals: int, block_weight: float, goal_weight: float):
-        self.occupied = occupied  # poses 0..n-1: every disc's current place
-        self.goals = goals  # goal poses of the unfinished discs
-        self.n = occupied.bit_length()
-        self.w = block_weight
-        self.w_goal = goal_weight
-        self.touched: dict[int, int] = {}  # unfinished disc -> poses its walk passes
-
-    def counted(self, j: int) -> int:
-        """The poses a walk of disc ``j`` counts: the other discs and other unfinished goals."""
-        return (self.occupied | self.goals) & ~(1 << j) & ~(1 << (self.n + j))
-
-    def blocked(self, j: int) -> int:
-        return self.touched[j] & self.occupied & ~(1 << j)
-
-    def walk_cost(self, touched: int, j: int) -> float:
-        n = self.n
-        discs = (touched & self.occupied & ~(1 << j)).bit_count()
-        goals = (touched & self.goals & ~(1 << (n + j))).bit_count()
-        return self.w * discs + self.w_goal * goals
-
-    def cost(self, j: int) -> float:
-        return self.walk_cost(self.touched[j], j)
-
-    def total(self) -> float:
-        return sum(1 + self.cost(j) for j in self.touched)
-
-    def others_change(self, k: int, new_pose: int) -> float:
-        """Change of the other discs' walk costs when disc ``k`` moves to ``new_pose``."""
-        n = self.n
-        home = new_pose == n + k
-        leaves_goal = k not in self.touched  # it stands on its goal now
-        change = 0.0
-        for j, t in self.touched.items():
-            if j == k:
-                continue
-            change += self.w * (((t >> new_pose) & 1) - ((t >> k) & 1))
-            if home:  # its goal was counted as a place to be taken; now a disc stands there
-                change -= self.w_goal * ((t >> (n + k)) & 1)
-            if leaves_goal:
-                change += self.w_goal * ((t >> (n + k)) & 1)
-        return change
 
 
 def clearing_plan(
@@ -564,7 +556,10 @@ def clearing_plan(
             f"no plan in {search.attempts} attempts (an incomplete search: not a proof)",
         )
     steps = found
-    problem = steps_problem(instance, search.spot_xy)
+    if search.mixed:
+        problem = spots_problem(instance, search.spot_xy, search.spot_owner)
+    else:
+        problem = steps_problem(instance, search.spot_xy)
     moves = steps_to_moves(instance, steps)
     stats = {**search.stats, "spots_used": len(search.spot_xy), "transfers_found": len(moves)}
     if search.opts.shorten and moves:

@@ -7,8 +7,9 @@ for each move of a disc, to send it straight to where that disc's *next* move ta
 keeps the change when every move of the plan still succeeds on the region graph with the
 discs where the changed plan puts them.  Each accepted change removes at least one transfer;
 it is repeated until no change is accepted or the deadline passes.  The region graph
-decides each move exactly as for any planner, so the result is a plan of the same kind and
-the pipeline realizes and checks it as usual.
+decides each move exactly as for any planner (with discs of different sizes, the graph of the
+moving disc's radius), so the result is a plan of the same kind and the pipeline realizes and
+checks it as usual.
 """
 
 from __future__ import annotations
@@ -19,10 +20,12 @@ from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
 from rearrange.problem import Move
+from rearrange.radius_graphs import query
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["replay_ok", "shorten_moves"]
 
@@ -35,19 +38,24 @@ def _occupied(at: Sequence[int], obj: int) -> int:
     return mask
 
 
-def replay_ok(graph: RegionGraph, at: list[int], moves: Sequence[Move], deadline: Deadline) -> bool:
+def replay_ok(
+    graph: RegionGraph | RadiusGraphs, at: list[int], moves: Sequence[Move], deadline: Deadline
+) -> bool:
     """Whether ``moves`` all succeed from the arrangement ``at`` (changed in place)."""
     for k, m in enumerate(moves):
         if not k % 64:
             deadline.check()
-        if at[m.obj] != m.src or not graph.query(m.src, m.dst, _occupied(at, m.obj)).ok:
+        if at[m.obj] != m.src or not query(graph, m.src, m.dst, _occupied(at, m.obj), m.obj).ok:
             return False
         at[m.obj] = m.dst
     return True
 
 
 def shorten_moves(
-    graph: RegionGraph, start: Sequence[int], moves: Sequence[Move], deadline: Deadline
+    graph: RegionGraph | RadiusGraphs,
+    start: Sequence[int],
+    moves: Sequence[Move],
+    deadline: Deadline,
 ) -> list[Move]:
     """``moves`` with detours merged (see the module docstring); never longer, still valid.
 
@@ -63,7 +71,9 @@ def shorten_moves(
     return plan
 
 
-def _shorten(graph: RegionGraph, start: Sequence[int], plan: list[Move], deadline: Deadline):
+def _shorten(
+    graph: RegionGraph | RadiusGraphs, start: Sequence[int], plan: list[Move], deadline: Deadline
+):
     improved = True
     while improved:
         improved = False
