@@ -13,7 +13,8 @@ When the candidate buffers do not suffice (at density 0.3 most discs cannot move
 and few sampled buffers are where a disc must make room), the search hands over to the
 ``handover`` planner's engine: :mod:`~rearrange.search.dense` (the default; ``clearing`` or
 ``off`` on request), which chooses parking spots anywhere in free space as it goes.  With
-discs of different sizes it hands over only to a planner that handles them.  It hands
+discs of different sizes it hands over only to a planner that handles them: ``dense`` when it
+does, else ``clearing`` in its place (and none if neither does).  It hands
 over at once when the greedy lower bound proves that ``handover_feedback`` (3) or more discs
 must park (the paper's 1- and 2-buffer instances never do); otherwise after
 ``handover_after`` local searches without a plan, a work budget that gives the same answer on
@@ -89,11 +90,19 @@ class InformedOptions:
     )
 
 
-def _hands_over(problem: Problem, handover: str) -> bool:
-    """Whether the hand-over planner takes ``problem``: with discs of different sizes, only
-    one that handles them (else the informed search runs alone)."""
-    caps = registered_capabilities(handover)
-    return not problem.mixed or (caps is not None and caps.mixed_radii)
+def _handover_for(problem: Problem, handover: str) -> str:
+    """The planner that takes over on ``problem`` (``"off"``: none).
+
+    Uniform discs: ``handover`` itself.  Discs of different sizes: ``handover`` if it handles
+    them; ``dense`` asked for but not handling them: ``clearing`` if it does; else none.
+    """
+    if handover == "off" or not problem.mixed:
+        return handover
+    for name in (handover, "clearing") if handover == "dense" else (handover,):
+        caps = registered_capabilities(name)
+        if caps is not None and caps.mixed_radii:
+            return name
+    return "off"
 
 
 @register
@@ -116,18 +125,15 @@ class Informed(Planner):
         opts: InformedOptions = self.options
         # drawn first, so the hand-over's plan does not depend on how far the search got
         handover_rng = rng.spawn(1)[0]
-        hand_over = (
-            opts.handover != "off"
-            and opts.handover_after > 0
-            and _hands_over(problem, opts.handover)
-        )
+        handover = _handover_for(problem, opts.handover)
+        hand_over = handover != "off" and opts.handover_after > 0
         if hand_over:
             # the greedy bound (no solver): when it proves that many discs must park, the
             # sampled buffers will not do and the dense planner starts at once
             bound = lower_bound(problem.instance, time_limit=0)
             if bound.feedback >= opts.handover_feedback:
                 stats = {"lower_bound_feedback": bound.feedback}
-                return self._hand_over(problem, deadline, handover_rng, stats)
+                return self._hand_over(problem, deadline, handover_rng, stats, handover)
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
@@ -157,7 +163,7 @@ class Informed(Planner):
         }
         if engine.best is None and hand_over and not deadline.expired():
             del engine, search  # their caches are not needed any more
-            return self._hand_over(problem, deadline, handover_rng, stats)
+            return self._hand_over(problem, deadline, handover_rng, stats, handover)
         if engine.best is None:
             if timed_out:
                 return PlannerResult(Status.TIMEOUT, stats=stats, message="time limit reached")
@@ -170,19 +176,23 @@ class Informed(Planner):
         return PlannerResult(status, moves=engine.best, stats=stats)
 
     def _hand_over(
-        self, problem: Problem, deadline: Deadline, rng: np.random.Generator, stats: dict
+        self,
+        problem: Problem,
+        deadline: Deadline,
+        rng: np.random.Generator,
+        stats: dict,
+        handover: str,
     ) -> PlannerResult:
         """Run the hand-over planner (``dense`` or ``clearing``) for the rest of the time."""
-        opts: InformedOptions = self.options
         t0 = time.perf_counter()
-        if opts.handover == "dense":
+        if handover == "dense":
             found = dense_plan(problem.instance, deadline, rng)
         else:
             found = clearing_engine.clearing_plan(problem.instance, deadline, rng)
         stats = {
             **stats,
             **found.stats,
-            "handed_over": opts.handover,
+            "handed_over": handover,
             "handover_seconds": time.perf_counter() - t0,
         }
         if found.moves is None:  # neither search proves anything
