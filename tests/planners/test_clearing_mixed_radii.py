@@ -114,8 +114,8 @@ def test_handover_choice() -> None:
 
 @pytest.mark.parametrize(
     "inst",
-    [big_must_park(), generate_instance(12, 0.3, seed=1, radii_spread=(0.8, 1.2))],
-    ids=["big_must_park", "n12-d0.3"],
+    [big_must_park(), generate_instance(8, 0.3, seed=0, radii_spread=(0.5, 1.5))],
+    ids=["big_must_park", "n8-d0.3"],
 )
 def test_informed_hands_over_on_mixed_radii(inst) -> None:
     """With one local search allowed the informed search cannot finish (the plans need

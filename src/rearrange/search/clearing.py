@@ -44,6 +44,15 @@ returned on a :class:`~rearrange.problem.Problem` that holds the parking spots u
 buffers (:attr:`PlannerResult.problem`), so path realization and the exact checker see them.
 With ``shorten`` (the default) the detours the greedy moves leave are merged afterwards
 (:mod:`rearrange.search.shorten`: typically 20 to 40 % fewer transfers at density 0.3).
+
+Discs of different sizes
+------------------------
+Each step's graph is then one region graph per radius (:mod:`.clearing_radii`): every query,
+walk and reachable set of disc ``i`` is asked in the graph of radius ``r_i``, where disc ``j``
+standing at its centre is the obstacle ``r_i + r_j``; spots are sampled in the graph of the
+largest radius (up to half of them: they hold any disc), then of the smallest; a spot counts
+with the largest radius until a disc parks there, and with that disc's radius in the plan's
+problem.  Uniform instances take the very same steps as before.
 """
 
 from __future__ import annotations
