@@ -11,6 +11,10 @@ from cli_helpers import one_line_error, run
 from rearrange import examples
 from rearrange.instance import load_instance
 from rearrange.plan import Plan, PlanMove
+from rearrange.planners import get_planner, planner_names
+
+#: the planners that still take discs of one size only
+ONE_RADIUS = [n for n in planner_names() if not get_planner(n).capabilities.mixed_radii]
 
 MIXED = {
     "format": "rearrangement-instance/2",
@@ -45,10 +49,13 @@ def test_solve_plans_mixed_radii(
 def test_solve_refuses_mixed_radii_with_exit_2_for_one_radius_planners(
     mixed_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    args = ["solve", str(mixed_file), "-o", str(tmp_path / "p.json"), "-p", "clearing"]
+    if not ONE_RADIUS:
+        pytest.skip("every planner takes discs of different sizes")
+    name = ONE_RADIUS[0]
+    args = ["solve", str(mixed_file), "-o", str(tmp_path / "p.json"), "-p", name]
     code, _, err = run(capsys, *args)
     assert code == 2
-    one_line_error(err, "planner 'clearing' does not support discs of different")
+    one_line_error(err, f"planner {name!r} does not support discs of different")
     assert not (tmp_path / "p.json").exists()
 
 

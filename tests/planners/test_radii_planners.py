@@ -36,8 +36,8 @@ REFUSING = [n for n in planner_names() if not get_planner(n).capabilities.mixed_
 
 
 def test_the_planners_of_one_radius_are_the_dense_ones() -> None:
-    assert {"dense", "clearing"} <= set(REFUSING)
-    assert not {"dfs_dp", "mrs", "informed", "brute_force"} & set(REFUSING)
+    assert set(REFUSING) <= {"dense"}
+    assert not {"dfs_dp", "mrs", "informed", "brute_force", "clearing"} & set(REFUSING)
 
 
 @pytest.mark.parametrize("name", REFUSING)
