@@ -8,10 +8,12 @@ follow TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`: the e
 feedback set of the lower bound parked, the rest in a topological order of the dependency
 graph without it; a feedback set of the swapped instance too, whose graph is the reverse),
 the next two the CP-SAT order, both without noise; later ones alternate the two orders with
-seeded noise on the order and the spot scores.  Each
-plan is checked on the region graph of the final problem (starts, goals, spots used),
-shortened (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves,
-so a parked disc's two moves become one where the plan allows) and the fewest transfers are
+seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
+spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per tree
+(:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
+final problem (starts, goals, spots used), shortened
+(:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
+parked disc's two moves become one where the plan allows) and the fewest transfers are
 kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
 (or at once when the plan meets the lower bound); with it, it goes on until the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
@@ -62,13 +64,28 @@ class DenseOptions:
     order_seconds: float = option(
         1.0, "CP-SAT's deterministic time for each direction's arrival order", ge=0, le=600
     )
-    spots: int = option(0, "spot candidates per turn (0: max(24, n))", ge=0, le=10_000)
+    spots: int = option(
+        0, "spot candidates per turn (0: max(24, n); density >= 1/3: max(60, 2n))", ge=0, le=10_000
+    )
     steps_per_n: int = option(6, "an attempt gives up after this many moves per disc", ge=1)
     noise: float = option(0.5, "noise on spot scores and order of the later attempts", ge=0)
+    bridge_nodes: int = option(
+        500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
+    )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
     )
+
+
+def default_spots(instance: Instance) -> int:
+    """Spot candidates per turn: ``max(24, n)``; on a full shelf (density >= 1/3, where
+    the free faces are small and scattered) ``max(60, 2n)``, measured to solve more there
+    (``benchmarks/results/dense_bridge.txt``) while costing transfers at lower density."""
+    n = instance.n
+    area = instance.workspace_polygon.area
+    density = n * math.pi * float(instance.radius) ** 2 / area if area > 0 else 0.0
+    return max(60, 2 * n) if density >= 1 / 3 else max(24, n)
 
 
 def swapped(instance: Instance) -> Instance:
@@ -169,9 +186,10 @@ def dense_plan(
                 d.graph,
                 rng,
                 inner,
-                opts.spots or max(24, n),
+                opts.spots or default_spots(instance),
                 opts.steps_per_n,
                 noise,
+                opts.bridge_nodes,
             )
             k += 1
             stats["attempts"] += 1
@@ -186,7 +204,11 @@ def dense_plan(
                 ]
             res = attempt.run(order)
             stats["graphs"] += attempt.graphs
+            stats["bridges"] = stats.get("bridges", 0) + attempt.bridges
+            stats["bridged"] = stats.get("bridged", 0) + attempt.bridged
             if res is None:
+                key = f"failed_{attempt.failure}"
+                stats[key] = stats.get(key, 0) + 1
                 continue
             steps = reverse_steps(res.steps) if backward else res.steps
             problem = steps_problem(instance, res.spots)
