@@ -59,7 +59,12 @@ def test_a_short_deadline_is_honoured(name):
 @pytest.mark.parametrize("name", OWN)
 @pytest.mark.parametrize("make", [swap, chain], ids=["swap", "chain"])
 def test_same_seed_same_plan_and_solved_plans_check(name, make):
-    runs = [solve_outcome(make(), planner=name, time_limit=20, seed=7) for _ in range(2)]
+    _assert_same_plan_twice_and_checked(name, make(), time_limit=20)
+
+
+def _assert_same_plan_twice_and_checked(name, inst, time_limit: float) -> None:
+    """Two runs with one seed: the same plan (or status), every solved plan checked."""
+    runs = [solve_outcome(inst, planner=name, time_limit=time_limit, seed=7) for _ in range(2)]
     for out in runs:
         assert out.plan.status in ("solved", "infeasible", "timeout"), out.plan.stats
         if out.plan.status == "solved":
@@ -87,16 +92,7 @@ def test_discs_of_different_sizes_same_seed_same_plan_or_one_line_refusal(name, 
         with pytest.raises(MixedRadiiError, match="does not support discs of different sizes"):
             solve_outcome(inst, planner=name, time_limit=5)
         return
-    runs = [solve_outcome(inst, planner=name, time_limit=10, seed=7) for _ in range(2)]
-    for out in runs:
-        assert out.plan.status in ("solved", "infeasible", "timeout"), out.plan.stats
-        if out.plan.status == "solved":
-            assert out.report is not None and out.report.solved
-    a, b = runs
-    if a.plan.status == b.plan.status == "solved":
-        assert [m.model_dump() for m in a.plan.moves] == [m.model_dump() for m in b.plan.moves]
-    if get_planner(name).capabilities.complete:
-        assert a.plan.status == b.plan.status
+    _assert_same_plan_twice_and_checked(name, inst, time_limit=10)
 
 
 @pytest.mark.parametrize("name", OWN)
