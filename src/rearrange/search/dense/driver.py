@@ -37,6 +37,7 @@ from rearrange.search.dense.order import (
     feedback_order,
     walk_dependencies,
 )
+from rearrange.search.dense.polish import polish_moves
 from rearrange.search.lower_bound import dependency_graph, lower_bound
 from rearrange.search.options import option, options
 from rearrange.search.parking import (
@@ -73,6 +74,9 @@ class DenseOptions:
         500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
     )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
+    polish: bool = option(
+        True, "collapse, re-time and re-park each disc's runs of moves (dense.polish)"
+    )
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
     )
@@ -221,6 +225,10 @@ def dense_plan(
             stats["backward_plans" if backward else "forward_plans"] += 1
             if opts.shorten:
                 moves = shorten_moves(graph, start, moves, inner)
+            if opts.polish:
+                before = len(moves)
+                moves = polish_moves(graph, start, moves, inner)
+                stats["polished"] = stats.get("polished", 0) + before - len(moves)
             if best.moves is None or len(moves) < len(best.moves):
                 now = time.perf_counter() - t0
                 if best.moves is None:

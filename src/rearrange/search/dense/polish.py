@@ -1,0 +1,242 @@
+"""Fewer transfers in a found plan: collapse a disc's runs of moves, re-time them, re-park.
+
+:func:`~rearrange.search.shorten.shorten_moves` sends a disc straight to where its *next*
+move takes it, at the time of the earlier move.  A dense plan parks discs and moves them from
+spot to spot; :func:`polish_moves` looks at every *run* of consecutive moves of one disc
+(``A -> x1 -> ... -> B``, the moves of the other discs interleaved) and tries, longest run
+first:
+
+* **collapse**: one move ``A -> B`` at *any* time within the run (the disc waits at ``A``
+  while the others move, then goes, and stays at ``B``) -- or none at all when ``A = B``;
+* **re-park**: two moves ``A -> c -> B`` through one pose ``c`` of the problem (a spot,
+  start or goal) where the disc bothers none of the moves in between, replacing a run of
+  three or more moves.
+
+A change touches only the run's window: before it and after it every disc stands where it
+stood, so only the window's moves are asked again.  Each other move of the window is asked
+once per pose the disc may wait at (it succeeds with the disc at that pose or not), which
+makes finding the feasible times a scan instead of a replay per time.  Every question is an
+exact region-graph query, and the result is replayed in full
+(:func:`~rearrange.search.shorten.replay_ok`) before it is returned, so it is a valid plan
+of the same problem, never longer.  Deterministic (fixed scan order), stops at the deadline
+with the best valid plan so far.
+
+References: the post-processing of TRLB (Gao, Feng, Yu, "Fast High-Quality Tabletop
+Rearrangement in Bounded Workspace", ICRA 2022), which removes buffer visits a lifting plan
+does not need; here for sliding moves on the region graph.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from rearrange.deadline import DeadlineExceeded
+from rearrange.problem import Move
+from rearrange.search.shorten import replay_ok
+
+if TYPE_CHECKING:
+    from rearrange.deadline import Deadline
+    from rearrange.geometry.region_graph import RegionGraph
+
+__all__ = ["polish_moves"]
+
+#: runs longer than this many moves of one disc are not tried as a whole
+MAX_RUN = 8
+
+
+def polish_moves(
+    graph: RegionGraph,
+    start: Sequence[int],
+    moves: Sequence[Move],
+    deadline: Deadline,
+    poses: Sequence[int] | None = None,
+) -> list[Move]:
+    """``moves`` with runs collapsed or re-parked (module docstring); never longer, valid.
+
+    ``start[o]`` is disc ``o``'s pose before the first move; ``poses`` the poses a disc may
+    be re-parked at (default: every pose of ``graph``).  Walks are dropped.  Returns
+    ``moves`` unchanged (as fresh moves) if they do not replay.
+    """
+    plan = [Move(m.obj, m.src, m.dst) for m in moves]
+    if not replay_ok(graph, list(start), plan, deadline):
+        return plan
+    spare = list(range(len(graph.pose_face))) if poses is None else list(poses)
+    polisher = _Polisher(graph, list(start), plan, spare, deadline)
+    with contextlib.suppress(DeadlineExceeded):
+        polisher.run()
+    best = polisher.plan
+    # a last full replay: the local reasoning must never hand out an invalid plan
+    return best if replay_ok(graph, list(start), best, deadline) else plan
+
+
+class _Polisher:
+    def __init__(
+        self,
+        graph: RegionGraph,
+        start: list[int],
+        plan: list[Move],
+        poses: list[int],
+        deadline: Deadline,
+    ):
+        self.graph = graph
+        self.start = start
+        self.plan = plan
+        self.poses = poses
+        self.deadline = deadline
+        self.ats: list[list[int]] = []
+        self._answers: dict[tuple[int, int, int], bool] = {}
+        self._arrangements()
+
+    def _query(self, src: int, dst: int, mask: int) -> bool:
+        """The region graph's answer, remembered: the same questions recur across runs."""
+        key = (src, dst, mask)
+        ok = self._answers.get(key)
+        if ok is None:
+            ok = self._answers[key] = self.graph.query(src, dst, mask).ok
+        return ok
+
+    def _arrangements(self) -> None:
+        at = list(self.start)
+        self.ats = []
+        for m in self.plan:
+            self.ats.append(list(at))
+            at[m.obj] = m.dst
+        self.ats.append(at)
+
+    def _ok(self, u: int, obj: int, pose: int) -> bool:
+        """Does move ``u`` (of another disc) succeed with ``obj`` standing at ``pose``?"""
+        m = self.plan[u]
+        at = self.ats[u]
+        mask = 0
+        for j, p in enumerate(at):
+            if j != m.obj:
+                mask |= 1 << (pose if j == obj else p)
+        if (mask >> m.src) & 1:
+            return False
+        return self._query(m.src, m.dst, mask)
+
+    def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
+        """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
+        if src == dst:
+            return True
+        at = self.ats[at_index]
+        mask = 0
+        for j, p in enumerate(at):
+            if j != obj:
+                mask |= 1 << p
+        if (mask >> src) & 1 or (mask >> dst) & 1:
+            return False
+        return self._query(src, dst, mask)
+
+    def run(self) -> None:
+        improved = True
+        while improved:
+            improved = False
+            k = 0
+            while k < len(self.plan):
+                self.deadline.check()
+                if self._improve_at(k):
+                    improved = True
+                    self._arrangements()
+                    continue  # the same place again
+                k += 1
+
+    def _improve_at(self, k: int) -> bool:
+        plan = self.plan
+        obj = plan[k].obj
+        own = [i for i in range(k, len(plan)) if plan[i].obj == obj][:MAX_RUN]
+        for last in range(len(own) - 1, 0, -1):
+            if self._collapse(obj, own[: last + 1]):
+                return True
+            if last >= 2 and self._repark(obj, own[: last + 1]):
+                return True
+        return False
+
+    def _window(self, obj: int, own: list[int]) -> list[int]:
+        return [u for u in range(own[0], own[-1] + 1) if self.plan[u].obj != obj]
+
+    def _replace(self, obj: int, own: list[int], new: list[tuple[int, Move]]) -> bool:
+        """Drop ``obj``'s moves ``own`` and put each new move right before window move
+        number ``s`` (``s = len(window)``: after the window), if the window still replays
+        to the same arrangement."""
+        window = self._window(obj, own)
+        ends = own[-1] + 1
+        middle: list[Move] = []
+        for s, u in enumerate(window):
+            middle.extend(m for t, m in new if t == s)
+            middle.append(self.plan[u])
+        middle.extend(m for t, m in new if t == len(window))
+        at = list(self.ats[own[0]])
+        if not replay_ok(self.graph, at, middle, self.deadline) or at != self.ats[ends]:
+            return False
+        self.plan[own[0] : ends] = middle
+        return True
+
+    def _prefix_suffix(self, obj: int, window: list[int], a: int, b: int) -> tuple[int, int]:
+        """How many window moves succeed from the front with ``obj`` at ``a``, and from
+        where on all succeed with it at ``b``."""
+        fa = 0
+        while fa < len(window) and self._ok(window[fa], obj, a):
+            fa += 1
+        lb = len(window)
+        while lb > 0 and self._ok(window[lb - 1], obj, b):
+            lb -= 1
+        return fa, lb
+
+    def _index(self, own: list[int], window: list[int], s: int) -> int:
+        return window[s] if s < len(window) else own[-1] + 1
+
+    def _collapse(self, obj: int, own: list[int]) -> bool:
+        plan = self.plan
+        a, b = plan[own[0]].src, plan[own[-1]].dst
+        window = self._window(obj, own)
+        fa, lb = self._prefix_suffix(obj, window, a, b)
+        if a == b:
+            return fa == len(window) and self._replace(obj, own, [])
+        for s in range(fa, lb - 1, -1):  # latest time first: the disc waits where it is
+            if self._own_ok(self._index(own, window, s), obj, a, b) and self._replace(
+                obj, own, [(s, Move(obj, a, b))]
+            ):
+                return True
+        return False
+
+    def _repark(self, obj: int, own: list[int]) -> bool:
+        plan = self.plan
+        a, b = plan[own[0]].src, plan[own[-1]].dst
+        window = self._window(obj, own)
+        fa, lb = self._prefix_suffix(obj, window, a, b)
+        lo, hi = min(fa, lb), lb  # obj must wait at c through window moves lo .. hi-1
+        used = {plan[i].dst for i in own}
+        # poses some other disc stands on while obj would wait: c must not touch them
+        busy = 0
+        for t in range(self._index(own, window, lo), self._index(own, window, hi) + 1):
+            for j, p in enumerate(self.ats[t]):
+                if j != obj:
+                    busy |= 1 << p
+        labels, pose_face = self.graph.labels, self.graph.pose_face
+        for c in self.poses:
+            if c in used or c == a or pose_face[c] < 0:
+                continue
+            if labels[pose_face[c]] & busy & ~(1 << c):
+                continue
+            self.deadline.check()
+            if not all(self._ok(window[s], obj, c) for s in range(lo, hi)):
+                continue
+            s1 = lo
+            while not self._own_ok(self._index(own, window, s1), obj, a, c):
+                s1 -= 1  # go to c earlier
+                if s1 < 0 or not self._ok(window[s1], obj, c):
+                    break
+            else:
+                s2 = hi
+                while not self._own_ok(self._index(own, window, s2), obj, c, b):
+                    if s2 >= len(window) or not self._ok(window[s2], obj, c):
+                        break
+                    s2 += 1  # leave c later
+                else:
+                    new = [(s1, Move(obj, a, c)), (s2, Move(obj, c, b))]
+                    if self._replace(obj, own, new):
+                        return True
+        return False
