@@ -13,8 +13,11 @@ spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per
 (:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
 final problem (starts, goals, spots used), shortened
 (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
-parked disc's two moves become one where the plan allows) and the fewest transfers are
-kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
+parked disc's two moves become one where the plan allows), polished
+(:func:`~rearrange.search.dense.polish.polish_moves`: a disc's run of moves collapsed into
+one at any time within it, or into one park at a pose nobody needs meanwhile; 20-30 % fewer
+transfers at D = 0.3-0.35, ``benchmarks/results/dense_quality.txt``) and the fewest
+transfers are kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
 (or at once when the plan meets the lower bound); with it, it goes on until the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
 """
