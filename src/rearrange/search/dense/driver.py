@@ -17,8 +17,9 @@ parked disc's two moves become one where the plan allows), polished
 (:func:`~rearrange.search.dense.polish.polish_moves`: a disc's run of moves collapsed into
 one at any time within it, or into one park at a pose nobody needs meanwhile; 20-30 % fewer
 transfers at D = 0.3-0.35, ``benchmarks/results/dense_quality.txt``) and the fewest
-transfers are kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
-(or at once when the plan meets the lower bound); with it, it goes on until the deadline.
+transfers are kept.  Without ``optimize`` the search stops after ``attempts`` attempts once
+it has a plan (or at once when the plan meets the lower bound); with it, it goes on until
+the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
 """
 
