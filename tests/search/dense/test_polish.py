@@ -68,3 +68,9 @@ def test_dense_plans_never_grow_and_still_replay(n, density, seed):
     assert replay_ok(graph, at, polished, Deadline.never())
     assert at == [found.problem.goal_pose(i) for i in range(n)]
     assert polish_moves(graph, start, found.moves, Deadline.never()) == polished  # deterministic
+
+
+def test_a_passed_deadline_gives_the_plan_back_as_it_came():
+    graph = _swap_graph()
+    moves = [Move(1, 1, 5), Move(0, 0, 4), Move(1, 5, 3), Move(0, 4, 2)]
+    assert polish_moves(graph, [0, 1], moves, Deadline.after(0.0)) == moves

@@ -60,15 +60,18 @@ def polish_moves(
     ``moves`` unchanged (as fresh moves) if they do not replay.
     """
     plan = [Move(m.obj, m.src, m.dst) for m in moves]
-    if not replay_ok(graph, list(start), plan, deadline):
-        return plan
     spare = list(range(len(graph.pose_face))) if poses is None else list(poses)
-    polisher = _Polisher(graph, list(start), plan, spare, deadline)
-    with contextlib.suppress(DeadlineExceeded):
-        polisher.run()
-    best = polisher.plan
-    # a last full replay: the local reasoning must never hand out an invalid plan
-    return best if replay_ok(graph, list(start), best, deadline) else plan
+    try:
+        if not replay_ok(graph, list(start), plan, deadline):
+            return plan
+        polisher = _Polisher(graph, list(start), list(plan), spare, deadline)
+        with contextlib.suppress(DeadlineExceeded):
+            polisher.run()
+        best = polisher.plan
+        # a last full replay: the local reasoning must never hand out an invalid plan
+        return best if replay_ok(graph, list(start), best, deadline) else plan
+    except DeadlineExceeded:  # no time to check: the plan as it came
+        return plan
 
 
 class _Polisher:
