@@ -13,9 +13,13 @@ spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per
 (:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
 final problem (starts, goals, spots used), shortened
 (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
-parked disc's two moves become one where the plan allows) and the fewest transfers are
-kept.  Without ``optimize`` the search stops after ``attempts`` attempts once it has a plan
-(or at once when the plan meets the lower bound); with it, it goes on until the deadline.
+parked disc's two moves become one where the plan allows), polished
+(:func:`~rearrange.search.dense.polish.polish_moves`: a disc's run of moves collapsed into
+one at any time within it, or into one park at a pose nobody needs meanwhile; 20-30 % fewer
+transfers at D = 0.3-0.35, ``benchmarks/results/dense_quality.txt``) and the fewest
+transfers are kept.  Without ``optimize`` the search stops after ``attempts`` attempts once
+it has a plan (or at once when the plan meets the lower bound); with it, it goes on until
+the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
 """
 
@@ -37,6 +41,7 @@ from rearrange.search.dense.order import (
     feedback_order,
     walk_dependencies,
 )
+from rearrange.search.dense.polish import polish_moves
 from rearrange.search.lower_bound import dependency_graph, lower_bound
 from rearrange.search.options import option, options
 from rearrange.search.parking import (
@@ -73,6 +78,9 @@ class DenseOptions:
         500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
     )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
+    polish: bool = option(
+        True, "collapse, re-time and re-park each disc's runs of moves (dense.polish)"
+    )
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
     )
@@ -221,6 +229,10 @@ def dense_plan(
             stats["backward_plans" if backward else "forward_plans"] += 1
             if opts.shorten:
                 moves = shorten_moves(graph, start, moves, inner)
+            if opts.polish:
+                before = len(moves)
+                moves = polish_moves(graph, start, moves, inner)
+                stats["polished"] = stats.get("polished", 0) + before - len(moves)
             if best.moves is None or len(moves) < len(best.moves):
                 now = time.perf_counter() - t0
                 if best.moves is None:
