@@ -24,10 +24,10 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 from rearrange.bits import bits
+from rearrange.search.tree import ArrangementTree
 from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
@@ -38,9 +38,15 @@ if TYPE_CHECKING:
 
 __all__ = ["BridgeMove", "bridge"]
 
-#: one move of a bridge: (disc, from pose, to pose) on the bridge's region graph
-BridgeMove = tuple[int, int, int]
 Arrangement = tuple[int, ...]
+
+
+class BridgeMove(NamedTuple):
+    """One move of a bridge on the bridge's region graph (a tuple, so it unpacks)."""
+
+    obj: int
+    src: int
+    dst: int
 
 
 def _occupied(arr: Arrangement, excl: int) -> int:
@@ -51,38 +57,17 @@ def _occupied(arr: Arrangement, excl: int) -> int:
     return mask
 
 
-@dataclass
-class _Tree:
-    """Arrangements reached from ``root``, each with its parent and the moves from it."""
+class _Tree(ArrangementTree):
+    """An :class:`~rearrange.search.tree.ArrangementTree` grown from ``root`` towards ``target``."""
 
-    root: Arrangement
-    target: Arrangement
-    parent: dict[Arrangement, tuple[Arrangement, tuple[BridgeMove, ...]] | None]
-    nodes: list[Arrangement]
+    def __init__(self, root: Arrangement, target: Arrangement) -> None:
+        super().__init__(root)
+        self.root, self.target = root, target
+        self.nodes = self.order
 
     @classmethod
     def at(cls, root: Arrangement, target: Arrangement) -> _Tree:
-        return cls(root, target, {root: None}, [root])
-
-    def add(self, parent: Arrangement, moves: list[BridgeMove]) -> Arrangement | None:
-        arr = list(parent)
-        for d, _src, dst in moves:
-            arr[d] = dst
-        key = tuple(arr)
-        if key in self.parent:
-            return None
-        self.parent[key] = (parent, tuple(moves))
-        self.nodes.append(key)
-        return key
-
-    def moves_to(self, key: Arrangement) -> list[BridgeMove]:
-        chunks = []
-        link = self.parent[key]
-        while link is not None:
-            key, moves = link
-            chunks.append(moves)
-            link = self.parent[key]
-        return [m for chunk in reversed(chunks) for m in chunk]
+        return cls(root, target)
 
     def at_target(self, arr: Arrangement) -> int:
         return sum(a == t for a, t in zip(arr, self.target, strict=True))
@@ -116,7 +101,7 @@ class _Bridge:
             progress = False
             for d in range(len(pos)):
                 if d not in frozen and pos[d] != target[d] and self.ok(tuple(pos), d, target[d]):
-                    moves.append((d, pos[d], target[d]))
+                    moves.append(BridgeMove(d, pos[d], target[d]))
                     pos[d] = target[d]
                     progress = True
         return moves
@@ -141,7 +126,7 @@ class _Bridge:
                 continue
             dst = cands[int(rng.integers(len(cands)))]
             if g.query(arr[d], dst, occ).ok:
-                return (d, arr[d], dst)
+                return BridgeMove(d, arr[d], dst)
         return None
 
     def clear_walk(self, arr: Arrangement, target: Arrangement) -> list[BridgeMove]:
@@ -168,7 +153,7 @@ class _Bridge:
                 continue
             dst = cands[int(rng.integers(len(cands)))]
             if g.query(pos[d], dst, occ).ok:
-                moves.append((d, pos[d], dst))
+                moves.append(BridgeMove(d, pos[d], dst))
                 pos[d] = dst
         return moves
 
@@ -236,10 +221,10 @@ def bridge(
             if link is None:
                 continue
             here = tree.moves_to(child) + link
-            there = [(d, dst, src) for d, src, dst in reversed(other.moves_to(o))]
+            there = _reversed(other.moves_to(o))
             return here + there if tree is fwd else _reversed(here + there)
     return None
 
 
 def _reversed(moves: list[BridgeMove]) -> list[BridgeMove]:
-    return [(d, dst, src) for d, src, dst in reversed(moves)]
+    return [BridgeMove(d, dst, src) for d, src, dst in reversed(moves)]
