@@ -3,9 +3,9 @@
 The engine is :mod:`rearrange.search.dense`: an arrival order from the walk dependencies
 chosen with CP-SAT (fewest discs parked), executed with parking spots chosen lazily in the
 free faces of the current arrangement (more of them on full shelves), forward and backward;
-an attempt that gets stuck is finished by a bidirectional tree over arrangements; then
-shortened.  Options are :class:`~rearrange.search.dense.driver.DenseOptions` (validated
-when the planner is made).
+an attempt that gets stuck is finished by a bidirectional tree over arrangements; every plan
+is then shortened and polished (:mod:`rearrange.search.dense.polish`).  Options are
+:class:`~rearrange.search.dense.driver.DenseOptions` (validated when the planner is made).
 The search is incomplete: it never reports ``infeasible``, only ``timeout`` without a plan.
 """
 
