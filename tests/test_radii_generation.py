@@ -120,3 +120,11 @@ def test_a_largest_disc_wider_than_the_workspace_is_refused() -> None:
 def test_too_dense_raises_instead_of_hanging() -> None:
     with pytest.raises(GenerationError, match="too high for random placement"):
         generate_instance(60, 0.8, seed=0, radii_spread=(0.5, 1.5))
+
+
+@pytest.mark.parametrize("spread", [(1.0, 1e155), (1e-9, 1.0), (1e-300, 1e300)])
+def test_a_spread_beyond_the_limits_is_one_clear_error(spread: tuple[float, float]) -> None:
+    # found by the CLI fuzz suite: 1:1e+155 overflowed the squares to a radius of 0
+    with pytest.raises(GenerationError, match="outside 1e-06:1e\\+06") as err:
+        generate_instance(1, 0.1, seed=0, radii_spread=spread)
+    assert "\n" not in str(err.value)

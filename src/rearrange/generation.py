@@ -44,6 +44,11 @@ _MAX_GRID_CELLS = 4_000_000
 _MIN_GRID_DISCS = 200
 
 
+#: the factors of the mean radius a spread may give (beyond them the squares overflow and the
+#: small discs fall below every tolerance)
+SPREAD_LIMITS = (1e-6, 1e6)
+
+
 class GenerationError(InstanceError):
     """An instance (or buffer set) could not be generated with the requested parameters."""
 
@@ -283,6 +288,11 @@ def check_radii_spread(spread: object) -> tuple[float, float]:
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
         raise GenerationError(
             f"the radii spread needs 0 < min <= max (finite numbers), got {lo:g}:{hi:g}"
+        )
+    if lo < SPREAD_LIMITS[0] or hi > SPREAD_LIMITS[1]:
+        raise GenerationError(
+            f"the radii spread {lo:g}:{hi:g} is outside {SPREAD_LIMITS[0]:g}:"
+            f"{SPREAD_LIMITS[1]:g} (factors of the mean radius)"
         )
     return lo, hi
 
