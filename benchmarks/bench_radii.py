@@ -29,11 +29,8 @@ import time
 
 import numpy as np
 
-from rearrange.generation import (
-    _sample_sized_arrangement,
-    generate_instance,
-    sample_buffers,
-)
+from rearrange.generation import generate_instance, sample_buffers
+from rearrange.generation.instances import _sample_sized_arrangement
 from rearrange.instance import Instance, parse_instance
 from rearrange.pipeline import DEFAULT_PLANNER, solve
 from rearrange.problem import Problem

@@ -81,6 +81,11 @@ def test_unreachable_density_raises_after_bounded_tries() -> None:
         ({"n_buffers": -1}, "number of buffers must be an integer >= 0"),
         ({"seed": -3}, "seed must be an integer >= 0"),
         ({"n_objects": 1, "density": 0.9, "width": 100, "height": 1}, "does not fit"),
+        ({"n_objects": 10_001}, "at most 10000 objects"),
+        ({"n_buffers": 1001}, "at most 1000 buffers"),
+        ({"n_objects": 1, "density": 0.3, "n_buffers": 11}, "11 buffers are too many"),
+        ({"n_objects": 100, "density": 1e-20}, "doubles cannot hold"),
+        ({"n_objects": 100, "density": 1e-16, "radii_spread": (1e-6, 1)}, "the smallest disc"),
     ],
 )
 def test_bad_parameters(kwargs: dict[str, object], expected: str) -> None:
@@ -144,32 +149,10 @@ def test_sample_buffers_is_seeded() -> None:
 def test_docstring_examples_run() -> None:
     import doctest
 
-    import rearrange.generation as module
+    import rearrange.generation.instances as module
 
     result = doctest.testmod(module)
     assert result.attempted > 0 and result.failed == 0
-
-
-@pytest.mark.parametrize("max_cells", [4_000_000, 0])  # the grid, and the direct fallback
-def test_neighbour_grid_agrees_with_brute_force(
-    max_cells: int, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    from rearrange import generation
-
-    monkeypatch.setattr(generation, "_MAX_GRID_CELLS", max_cells)
-    rng = np.random.default_rng(0)
-    lo, hi, r = np.array([1.0, 1.0]), np.array([99.0, 49.0]), 1.5
-    grid = generation._Grid(lo, hi, r, 300)
-    assert (grid.index is None) == (max_cells == 0)
-    for _ in range(200):
-        cand = rng.uniform(lo, hi, size=(64, 2))
-        placed = grid.points[: grid.count]
-        brute = (cdist(cand, placed) >= 2 * r).all(axis=1) if grid.count else np.ones(64, bool)
-        np.testing.assert_array_equal(grid.free(cand), brute)
-        ok = np.flatnonzero(brute)
-        if len(ok):
-            grid.add(cand[ok[0]])
-    assert grid.count > 100
 
 
 def test_tiny_discs_in_a_large_workspace() -> None:

@@ -1,4 +1,4 @@
-"""Random instances following the paper's experiments, and candidate buffer sampling.
+"""Random instances following the paper's experiments (arrangements, then candidate buffers).
 
 Density is ``D = n * pi * r^2 / area``: the area the ``n`` discs of one arrangement cover,
 over the workspace's area, so the radius follows as ``r = sqrt(D * area / (pi * n))``.
@@ -23,9 +23,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import shapely
+from pydantic import ValidationError
 
-from rearrange.instance import Instance, InstanceError
+from rearrange.generation.buffers import sample_buffers
+from rearrange.generation.errors import MAX_BUFFERS, MAX_OBJECTS, GenerationError
+from rearrange.generation.neighbours import CentreGrid, SizedPlacements
+from rearrange.instance import MAX_MAGNITUDE_OVER_RADIUS, Instance
 
 #: Bumped whenever the sampling changes, so a seed's output is tied to a version.
 GENERATOR_VERSION = 1
@@ -33,24 +36,12 @@ GENERATOR_VERSION = 1
 #: Candidate draws per disc before giving up (random sequential addition jams near 0.547).
 TRIES_PER_DISC = 20_000
 
-#: Candidate draws per allowed-overlap level when sampling buffers (the authors' value).
-BUFFER_TRIES = 500
-
 _BATCH = 256
-
-#: Beyond this many cells (tiny discs in a large workspace) candidates are tested directly;
-#: below this many discs the direct test is faster (benchmarks/bench_io.py).
-_MAX_GRID_CELLS = 4_000_000
-_MIN_GRID_DISCS = 200
 
 
 #: the factors of the mean radius a spread may give (beyond them the squares overflow and the
 #: small discs fall below every tolerance)
 SPREAD_LIMITS = (1e-6, 1e6)
-
-
-class GenerationError(InstanceError):
-    """An instance (or buffer set) could not be generated with the requested parameters."""
 
 
 def radius_for_density(n_objects: int, density: float, area: float) -> float:
@@ -89,11 +80,10 @@ def _sample_sized_arrangement(
     """
     n = len(radii)
     out = np.empty((n, 2))
-    placed: list[int] = []
+    placed = SizedPlacements()
     for rank, i in enumerate(np.argsort(-radii, kind="stable")):
         r = float(radii[i])
         lo, hi = np.array([r, r]), np.array([width - r, height - r])
-        need2 = (r + radii[placed]) ** 2  # (placed,)
         tries = 0
         while True:
             if tries >= TRIES_PER_DISC:
@@ -105,56 +95,12 @@ def _sample_sized_arrangement(
             batch = 8 if tries == 0 else _BATCH
             cand = rng.uniform(lo, hi, size=(batch, 2))
             tries += batch
-            d2 = ((cand[:, None, :] - out[placed][None, :, :]) ** 2).sum(axis=2)
-            ok = np.flatnonzero((d2 >= need2[None, :]).all(axis=1))
+            ok = np.flatnonzero(placed.clear(cand, r))
             if len(ok):
                 out[i] = cand[ok[0]]
-                placed.append(int(i))
+                placed.add(out[i], r)
                 break
     return out
-
-
-class _Grid:
-    """Accepted centres in square cells of side ``sqrt(2) * r``: at most one centre per cell.
-
-    Two centres in one cell would be closer than the cell's diagonal ``2r``, so a cell holds
-    one index; a candidate only needs the 5 x 5 cells around its own.  The answers are those
-    of a brute-force test against every centre (the speed-up changes no output).
-    """
-
-    _OFFSETS = np.array([(dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)])
-
-    def __init__(self, lo: np.ndarray, hi: np.ndarray, radius: float, capacity: int) -> None:
-        self.lo = lo
-        self.cell = math.sqrt(2.0) * radius
-        shape = np.floor((hi - lo) / self.cell).astype(int) + 1
-        self.index: np.ndarray | None = None  # None: compare with every centre
-        if capacity >= _MIN_GRID_DISCS and float(np.prod(shape + 4.0)) <= _MAX_GRID_CELLS:
-            self.index = np.full(tuple(shape + 4), -1, dtype=np.int64)  # 2 cells of padding
-        self.points = np.empty((capacity, 2))
-        self.count = 0
-        self.min_d2 = (2.0 * radius) ** 2
-
-    def _cells(self, pts: np.ndarray) -> np.ndarray:
-        return np.floor((pts - self.lo) / self.cell).astype(int) + 2
-
-    def free(self, cand: np.ndarray) -> np.ndarray:
-        """Which candidates keep ``2r`` from every accepted centre."""
-        if self.index is None:
-            d2 = ((cand[:, None, :] - self.points[None, : self.count, :]) ** 2).sum(axis=2)
-            return (d2 >= self.min_d2).all(axis=1)
-        near = self._cells(cand)[:, None, :] + self._OFFSETS[None, :, :]  # (B, 25, 2)
-        idx = self.index[near[..., 0], near[..., 1]]  # (B, 25)
-        pts = self.points[np.maximum(idx, 0)]
-        d2 = ((pts - cand[:, None, :]) ** 2).sum(axis=2)
-        return ((idx < 0) | (d2 >= self.min_d2)).all(axis=1)
-
-    def add(self, p: np.ndarray) -> None:
-        if self.index is not None:
-            cx, cy = self._cells(p[None, :])[0]
-            self.index[cx, cy] = self.count
-        self.points[self.count] = p
-        self.count += 1
 
 
 def _sample_arrangement(
@@ -171,7 +117,7 @@ def _sample_arrangement(
     Sequential rejection: each disc takes the first candidate that keeps ``2r`` from every
     earlier one (candidates are drawn in batches, consumed in order).
     """
-    grid = _Grid(lo, hi, radius, n)
+    grid = CentreGrid(lo, hi, radius, n)
     for k in range(n):
         tries = 0
         while True:
@@ -184,9 +130,9 @@ def _sample_arrangement(
             batch = 8 if tries == 0 else _BATCH  # small first draw: cheap at low density
             cand = rng.uniform(lo, hi, size=(batch, 2))
             tries += batch
-            ok = np.flatnonzero(grid.free(cand))
-            if len(ok):
-                grid.add(cand[ok[0]])
+            first = grid.first_free(cand)
+            if first is not None:
+                grid.add(cand[first])
                 break
     return grid.points
 
@@ -244,6 +190,12 @@ def generate_instance(
             f"a disc of radius {r:.6g} (from density {density:g} and {n_objects} objects) "
             f"does not fit in a {width:g} x {height:g} workspace"
         )
+    _check_precision(
+        r,
+        f"a disc of radius {r:.6g} (from density {density:g} and {n_objects} objects)",
+        width,
+        height,
+    )
     rng = np.random.default_rng(seed)
     lo, hi = np.array([r, r]), np.array([width - r, height - r])
     starts = _sample_arrangement(n_objects, lo, hi, r, rng, "start", density)
@@ -266,12 +218,26 @@ def generate_instance(
     return _with_buffers(fields, n_buffers, rng)
 
 
+def _check_precision(radius: float, disc: str, width: float, height: float) -> None:
+    """GenerationError unless an instance file can hold ``radius`` in this workspace."""
+    if max(width, height) > MAX_MAGNITUDE_OVER_RADIUS * radius:
+        raise GenerationError(
+            f"{disc} is below 1/{MAX_MAGNITUDE_OVER_RADIUS:g} of the {width:g} x {height:g} "
+            "workspace: doubles cannot hold such an instance precisely enough; raise the "
+            "density or use fewer objects"
+        )
+
+
 def _with_buffers(fields: dict, n_buffers: int, rng: np.random.Generator) -> Instance:
     """The instance of ``fields``, with ``n_buffers`` candidate buffers sampled for it."""
-    inst = Instance.model_validate(fields)
-    if n_buffers:
-        buffers = sample_buffers(inst, n_buffers, rng)
-        inst = Instance.model_validate({**fields, "buffers": buffers.tolist()})
+    try:
+        inst = Instance.model_validate(fields)
+        if n_buffers:
+            buffers = sample_buffers(inst, n_buffers, rng)
+            inst = Instance.model_validate({**fields, "buffers": buffers.tolist()})
+    except ValidationError as err:  # a limit of the file format the checks above missed
+        message = err.errors()[0]["msg"].removeprefix("Value error, ")
+        raise GenerationError(f"the generated instance is invalid: {message}") from None
     return inst
 
 
@@ -316,6 +282,8 @@ def _generate_sized(
             f"objects and spread {spread[0]:g}:{spread[1]:g}), does not fit in a "
             f"{width:g} x {height:g} workspace"
         )
+    small = float(radii.min())
+    _check_precision(small, f"the smallest disc, of radius {small:.6g}", width, height)
     starts = _sample_sized_arrangement(radii, width, height, rng, "start", density)
     goals = _sample_sized_arrangement(radii, width, height, rng, "goal", density)
     metadata: dict[str, object] = {
@@ -348,6 +316,8 @@ def _check_params(
 
     if not is_int(n_objects) or n_objects < 1:
         raise GenerationError(f"the number of objects must be an integer >= 1, got {n_objects!r}")
+    if n_objects > MAX_OBJECTS:
+        raise GenerationError(f"at most {MAX_OBJECTS} objects can be generated, got {n_objects}")
     if not is_num(density) or not 0 < density < 1:
         raise GenerationError(f"the density must be a number in (0, 1), got {density!r}")
     for name, v in (("width", width), ("height", height)):
@@ -355,84 +325,7 @@ def _check_params(
             raise GenerationError(f"the {name} must be a finite number > 0, got {v!r}")
     if not is_int(n_buffers) or n_buffers < 0:
         raise GenerationError(f"the number of buffers must be an integer >= 0, got {n_buffers!r}")
+    if n_buffers > MAX_BUFFERS:
+        raise GenerationError(f"at most {MAX_BUFFERS} buffers can be sampled, got {n_buffers}")
     if not is_int(seed) or seed < 0:
         raise GenerationError(f"the seed must be an integer >= 0, got {seed!r}")
-
-
-def _uniform_in(
-    region: shapely.Geometry, count: int, rng: np.random.Generator, max_batches: int = 1000
-) -> np.ndarray:
-    """``count`` points uniform in ``region`` (rejection from its bounding box)."""
-    x0, y0, x1, y1 = region.bounds
-    shapely.prepare(region)
-    out: list[np.ndarray] = []
-    have = 0
-    batch = max(count, _BATCH)
-    for _ in range(max_batches):
-        cand = rng.uniform((x0, y0), (x1, y1), size=(batch, 2))
-        keep = cand[shapely.contains_xy(region, cand[:, 0], cand[:, 1])]
-        out.append(keep)
-        have += len(keep)
-        if have >= count:
-            return np.concatenate(out)[:count]
-    raise GenerationError("the free space is too thin to sample points in it")
-
-
-def sample_buffers(
-    instance: Instance,
-    count: int,
-    rng: np.random.Generator,
-    extra_avoid: np.ndarray | None = None,
-) -> np.ndarray:
-    """``count`` candidate buffer centres overlapping the fewest start, goal and buffer discs.
-
-    For each buffer, :data:`BUFFER_TRIES` uniform points of the free space are drawn while
-    allowing 0 overlaps, then 1, and so on (an overlap: a centre closer than ``2r`` to a start,
-    goal, instance buffer, earlier sampled buffer or a row of ``extra_avoid``); the first
-    point within the allowance is taken.  This always ends: at ``len(avoid)`` overlaps any
-    point qualifies.  With discs of different sizes a buffer is sized for the smallest disc:
-    it lies where that disc fits, and overlaps a pose closer than ``r_min`` plus the radius of
-    the disc standing there (starts and goals: their owner's; other buffers: ``r_min``).
-
-    Returns
-    -------
-    numpy.ndarray
-        Shape ``(count, 2)``.
-
-    Raises
-    ------
-    GenerationError
-        When the free space is empty (the discs do not fit) or ``count`` is negative.
-    """
-    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 0:
-        raise GenerationError(f"the number of buffers must be an integer >= 0, got {count!r}")
-    free = instance.free_space
-    if free.is_empty or free.area <= 0:
-        raise GenerationError("the free space is empty: no buffer can be placed")
-    avoid = [instance.poses()]
-    if extra_avoid is not None:
-        avoid.append(np.asarray(extra_avoid, dtype=float).reshape(-1, 2))
-    pts = np.concatenate(avoid)
-    if instance.radius is not None:
-        min_d2: float | np.ndarray = (2.0 * instance.radius) ** 2
-    else:
-        small = min(instance.radii)
-        owners = np.concatenate([instance.radii, instance.radii])
-        owners = np.concatenate([owners, np.full(len(pts) - len(owners), small)])
-        min_d2 = (small + owners) ** 2
-    out = np.empty((count, 2))
-    for b in range(count):
-        allowed = 0
-        while True:
-            cand = _uniform_in(free, BUFFER_TRIES, rng)
-            d2 = ((cand[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)
-            overlaps = (d2 < min_d2).sum(axis=1)  # min_d2: a number, or one per column
-            ok = np.flatnonzero(overlaps <= allowed)
-            if len(ok):
-                out[b] = cand[ok[0]]
-                break
-            allowed += 1
-        pts = np.vstack([pts, out[b]])
-        if not isinstance(min_d2, float):
-            min_d2 = np.append(min_d2, (2.0 * min(instance.radii)) ** 2)
-    return out
