@@ -200,14 +200,7 @@ def generate_instance(
     lo, hi = np.array([r, r]), np.array([width - r, height - r])
     starts = _sample_arrangement(n_objects, lo, hi, r, rng, "start", density)
     goals = _sample_arrangement(n_objects, lo, hi, r, rng, "goal", density)
-    metadata: dict[str, object] = {
-        "generator": "rearrange.generation",
-        "generator_version": GENERATOR_VERSION,
-        "seed": seed,
-        "density": density,
-        "n_objects": n_objects,
-        "n_buffers": n_buffers,
-    }
+    metadata = _metadata(seed, density, n_objects, n_buffers)
     fields = {
         "workspace": {"width": float(width), "height": float(height)},
         "radius": r,
@@ -216,6 +209,18 @@ def generate_instance(
         "metadata": metadata,
     }
     return _with_buffers(fields, n_buffers, rng)
+
+
+def _metadata(seed: int, density: float, n_objects: int, n_buffers: int) -> dict[str, object]:
+    """The recipe recorded in a generated instance's ``metadata``."""
+    return {
+        "generator": "rearrange.generation",
+        "generator_version": GENERATOR_VERSION,
+        "seed": seed,
+        "density": density,
+        "n_objects": n_objects,
+        "n_buffers": n_buffers,
+    }
 
 
 def _check_precision(radius: float, disc: str, width: float, height: float) -> None:
@@ -286,15 +291,8 @@ def _generate_sized(
     _check_precision(small, f"the smallest disc, of radius {small:.6g}", width, height)
     starts = _sample_sized_arrangement(radii, width, height, rng, "start", density)
     goals = _sample_sized_arrangement(radii, width, height, rng, "goal", density)
-    metadata: dict[str, object] = {
-        "generator": "rearrange.generation",
-        "generator_version": GENERATOR_VERSION,
-        "seed": seed,
-        "density": density,
-        "n_objects": n_objects,
-        "n_buffers": n_buffers,
-        "radii_spread": [spread[0], spread[1]],
-    }
+    metadata = _metadata(seed, density, n_objects, n_buffers)
+    metadata["radii_spread"] = [spread[0], spread[1]]
     fields = {
         "workspace": {"width": float(width), "height": float(height)},
         "radii": radii.tolist(),
