@@ -43,6 +43,7 @@ from rearrange.planners.base import PlannerResult, Status, require_supported
 from rearrange.problem import Problem
 from rearrange.realize import realize_moves
 from rearrange.search.buffers import default_buffer_count
+from rearrange.search.corridor import corridor_plan
 from rearrange.search.lower_bound import lower_bound
 
 __all__ = ["DEFAULT_PLANNER", "SolveOutcome", "solve", "solve_outcome"]
@@ -177,61 +178,67 @@ def solve_outcome(
     plan_moves: list[PlanMove] = []
     report: CheckReport | None = None
     result: PlannerResult
-    try:
-        caps = cls.capabilities
-        sample = not caps.monotone_only and caps.candidate_buffers
-        extra = _sampled_buffers(work, n_buffers, rng) if sample else None
-        problem = Problem(work, extra)
-        stats["n_buffers"] = problem.n_poses - 2 * problem.n
-        # the planner's memory cap covers the graph and the planning (every deadline polled)
-        with memory_cap(algo.common.max_memory_mib) as guard:
-            t0 = time.perf_counter()
-            try:
-                graph = problem.graph(deadline)
-            finally:
-                graph_seconds = time.perf_counter() - t0
-            stats["faces"] = graph.n_faces
-            stats["poses"] = graph.n_poses
-            t0 = time.perf_counter()
-            try:
-                result = algo.plan(problem, deadline, rng)
-            except DeadlineExceeded as err:
-                result = PlannerResult(Status.TIMEOUT, message=str(err) or "time limit reached")
-            except Exception as err:  # a planner bug must not take the caller down
-                result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
-            finally:
-                planning_seconds = time.perf_counter() - t0
-        if guard is not None and guard.reached:
-            result = _capped(result, guard.message())
-        if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
-            t0 = time.perf_counter()
-            try:
-                realized = result.problem or problem
-                plan_moves = realize_moves(realized, result.moves, deadline)
-                plan_moves = norm.moves_back(plan_moves, realized.poses)
-            except DeadlineExceeded:
-                plan_moves = []
-                result = PlannerResult(
-                    Status.TIMEOUT, stats=result.stats, message="time limit reached in paths"
-                )
-            except Exception as err:
-                plan_moves = []
-                result = PlannerResult(
-                    Status.ERROR,
-                    stats=result.stats,
-                    message=f"path realization failed: {type(err).__name__}: {err}",
-                )
-            finally:
-                path_seconds = time.perf_counter() - t0
-    except MemoryCapExceeded as err:
-        result = PlannerResult(Status.ERROR, message=f"{err} building the graph")
-    except DeadlineExceeded:
-        result = PlannerResult(Status.TIMEOUT, message="time limit reached building the graph")
-    except Exception as err:
-        result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+    lane = corridor_plan(instance, deadline)
+    if lane is not None:  # no disc can pass another: decided exactly, for every planner
+        stats["corridor"] = lane.axis
+        result = PlannerResult(Status(lane.status), message=lane.message)
+        plan_moves = lane.moves
+    else:
+        try:
+            caps = cls.capabilities
+            sample = not caps.monotone_only and caps.candidate_buffers
+            extra = _sampled_buffers(work, n_buffers, rng) if sample else None
+            problem = Problem(work, extra)
+            stats["n_buffers"] = problem.n_poses - 2 * problem.n
+            # the planner's memory cap covers the graph and the planning (every deadline polled)
+            with memory_cap(algo.common.max_memory_mib) as guard:
+                t0 = time.perf_counter()
+                try:
+                    graph = problem.graph(deadline)
+                finally:
+                    graph_seconds = time.perf_counter() - t0
+                stats["faces"] = graph.n_faces
+                stats["poses"] = graph.n_poses
+                t0 = time.perf_counter()
+                try:
+                    result = algo.plan(problem, deadline, rng)
+                except DeadlineExceeded as err:
+                    result = PlannerResult(Status.TIMEOUT, message=str(err) or "time limit reached")
+                except Exception as err:  # a planner bug must not take the caller down
+                    result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
+                finally:
+                    planning_seconds = time.perf_counter() - t0
+            if guard is not None and guard.reached:
+                result = _capped(result, guard.message())
+            if result.moves and result.status in (Status.SOLVED, Status.TIMEOUT):
+                t0 = time.perf_counter()
+                try:
+                    realized = result.problem or problem
+                    plan_moves = realize_moves(realized, result.moves, deadline)
+                    plan_moves = norm.moves_back(plan_moves, realized.poses)
+                except DeadlineExceeded:
+                    plan_moves = []
+                    result = PlannerResult(
+                        Status.TIMEOUT, stats=result.stats, message="time limit reached in paths"
+                    )
+                except Exception as err:
+                    plan_moves = []
+                    result = PlannerResult(
+                        Status.ERROR,
+                        stats=result.stats,
+                        message=f"path realization failed: {type(err).__name__}: {err}",
+                    )
+                finally:
+                    path_seconds = time.perf_counter() - t0
+        except MemoryCapExceeded as err:
+            result = PlannerResult(Status.ERROR, message=f"{err} building the graph")
+        except DeadlineExceeded:
+            result = PlannerResult(Status.TIMEOUT, message="time limit reached building the graph")
+        except Exception as err:
+            result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
 
     status = result.status
-    if status == Status.SOLVED and not result.moves:
+    if status == Status.SOLVED and not result.moves and lane is None:
         plan_moves = []  # every disc already stands on its goal
     t0 = time.perf_counter()
     if status in (Status.SOLVED, Status.TIMEOUT) and (plan_moves or status == Status.SOLVED):
