@@ -36,6 +36,7 @@ from rearrange.check import CheckReport, check_plan
 from rearrange.deadline import Deadline, DeadlineExceeded, MemoryCapExceeded, memory_cap
 from rearrange.generation import sample_buffers
 from rearrange.geometry.normalize import Normalization
+from rearrange.geometry.passages import tight_passage
 from rearrange.instance import Instance
 from rearrange.plan import Plan, PlanMove
 from rearrange.planners import get_planner
@@ -237,6 +238,16 @@ def solve_outcome(
         except Exception as err:
             result = PlannerResult(Status.ERROR, message=f"{type(err).__name__}: {err}")
 
+    if result.status == Status.INFEASIBLE and lane is None:
+        tight = tight_passage(instance)
+        if tight is not None:  # the region graph missed a passage: that infeasible is no proof
+            result = PlannerResult(
+                Status.ERROR,
+                stats=result.stats,
+                message=f"the workspace has a passage exactly as wide as a disc of radius "
+                f"{tight:g}, which the region graph cannot represent: its 'infeasible' "
+                "would be no proof",
+            )
     status = result.status
     if status == Status.SOLVED and not result.moves and lane is None:
         plan_moves = []  # every disc already stands on its goal

@@ -6,13 +6,21 @@ import numpy as np
 import pytest
 
 from rearrange.check import check_plan
-from rearrange.instance import parse_instance
+from rearrange.instance import Instance, parse_instance
 from rearrange.pipeline import solve
 from rearrange.planners import planner_names
 from rearrange.search.corridor import corridor_axis, corridor_plan
 
 
-def corridor(starts, goals, width=10.0, height=2.0, radius=1.0, radii=None):
+def corridor(
+    starts: list[tuple[float, float]],
+    goals: list[tuple[float, float]],
+    width: float = 10.0,
+    height: float = 2.0,
+    radius: float = 1.0,
+    radii: list[float] | None = None,
+) -> Instance:
+    """A rectangle instance (``/2`` when ``radii`` is given)."""
     doc = {
         "workspace": {"width": width, "height": height},
         "starts": [list(p) for p in starts],

@@ -14,12 +14,13 @@ corridor never changes.  (Likewise along the height when the width is that narro
   the fewest transfers any plan can have.
 
 A single disc in a rectangle less than ``4r`` deep is a corridor too (the order rule holds
-trivially; a rectangle is convex).  A corridor exactly ``2r`` deep leaves a free space of zero area, where the region graph has no
-faces and the planners see no room at all: this is the case that needs it most.  The greedy
-pass tests each straight move with a sufficient 1-D condition (every standing disc at least
-``r_i + r_j`` away along the corridor, less half the checker's pair tolerance); if it ever
-finds no movable disc (discs staggered across a wider corridor can be closer than that along
-it), :func:`corridor_plan` returns ``None`` and the planners run as usual.
+trivially; a rectangle is convex).  A corridor exactly ``2r`` deep leaves a free space of
+zero area, where the region graph has no faces and the planners see no room at all: this is
+the case that needs it most.  The greedy pass tests each straight move with a sufficient
+1-D condition (every standing disc at least ``r_i + r_j`` away along the corridor, less half
+the checker's pair tolerance); if it ever finds no movable disc (discs staggered across a
+wider corridor can be closer than that along it), :func:`corridor_plan` returns ``None``
+and the planners run as usual.
 
 References
 ----------
