@@ -7,6 +7,8 @@ an attempt that gets stuck is finished by a bidirectional tree over arrangements
 is then shortened and polished (:mod:`rearrange.search.dense.polish`).  Options are
 :class:`~rearrange.search.dense.driver.DenseOptions` (validated when the planner is made).
 The search is incomplete: it never reports ``infeasible``, only ``timeout`` without a plan.
+Discs of different sizes: every move is decided in the region graph of the moving disc's
+radius (see :mod:`rearrange.search.dense.driver`).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ class DensePlanner(Planner):
         notes="buffers chosen during the search, not sampled; never reports infeasible",
         candidate_buffers=False,
         reports_infeasible=False,
+        mixed_radii=True,
     )
     Options = DenseOptions
 

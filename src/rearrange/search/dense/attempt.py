@@ -21,17 +21,25 @@ go to a spot it cannot reach directly gets its walks to every spot from one sear
 (:func:`~rearrange.search.dense.reach.walks_to_poses`), a spot's score plus the discs on
 its walk choosing the spot.  Every move is a query on the exact region graph of the arrangement at
 that moment, so the path realization afterwards cannot fail.
+
+Discs of different sizes: each turn's graph is a :class:`~rearrange.radius_graphs.RadiusGraphs`
+(:func:`~rearrange.search.clearing_radii.step_graphs`: a current centre and a goal count with
+their own disc's radius, a spot with the largest), and every walk, query and reachable set of
+disc ``i`` is asked in the graph of radius ``r_i``.  A spot is recorded per disc parked on it
+(:attr:`AttemptResult.owners`), so the plan's problem gives it exactly that disc's radius.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.radius_graphs import RadiusGraphs, mover_graph, query, reachable_poses
+from rearrange.search.clearing_radii import step_graphs
 from rearrange.search.dense.bridge import bridge
 from rearrange.search.dense.reach import walks_to_poses
 from rearrange.search.dense.spots import SpotMaker
@@ -53,6 +61,8 @@ class AttemptResult:
     steps: list[Step]
     spots: list[tuple[float, float]]
     graphs: int
+    #: discs of different sizes: the one disc parked on each spot (empty for uniform discs)
+    owners: list[int] = field(default_factory=list)
 
 
 class Attempt:
@@ -62,7 +72,7 @@ class Attempt:
         self,
         instance: Instance,
         deps: Dependencies,
-        first_graph: RegionGraph,
+        first_graph: RegionGraph | RadiusGraphs,
         rng: np.random.Generator,
         deadline: Deadline,
         max_spots: int,
@@ -72,7 +82,10 @@ class Attempt:
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
-        self.r = float(instance.radius)
+        #: discs of different sizes: every move asked in the mover's graph (module docstring)
+        self.mixed = instance.radius is None
+        self.radii = np.asarray(instance.radii, dtype=float) if self.mixed else None
+        self.r = float(instance.radius) if not self.mixed else float(min(instance.radii))
         self.deps = deps
         self.rng = rng
         self.deadline = deadline
@@ -86,10 +99,17 @@ class Attempt:
             if np.array_equal(self.starts[i], self.goals[i]):
                 self.places[i] = ("g", i)
         self.spot_xy: list[tuple[float, float]] = []
-        self._spot_index: dict[tuple[float, float], int] = {}
+        self._spot_index: dict[tuple, int] = {}
+        self.spot_owner: list[int] = []
         self.steps: list[Step] = []
         self.max_spots = max_spots
-        self.maker = SpotMaker(instance.free_space, self.r, max_spots)
+        self.maker = SpotMaker(
+            instance.free_space,
+            self.r,
+            max_spots,
+            self.radii,
+            instance.free_space_for if self.mixed else None,
+        )
         self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
         for i, goals in deps.goals_on_walk.items():
             for j in goals:
@@ -121,7 +141,7 @@ class Attempt:
                 mask |= 1 << p
         return mask
 
-    def _rebuild(self, prev: RegionGraph, more: int = 1) -> None:
+    def _rebuild(self, prev: RegionGraph | RadiusGraphs, more: int = 1) -> None:
         """The graph of the next turn: current centres, goals, spot candidates from ``prev``
         (``more`` times as many as usual)."""
         n = self.n
@@ -131,10 +151,13 @@ class Attempt:
         self.cands = self.maker.candidates(
             prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
         )
-        poses = np.vstack([self.centres, self.goals, np.asarray(self.cands).reshape(-1, 2)])
-        self.graph = RegionGraph.build(
-            self.instance.free_space, poses, self.r, deadline=self.deadline
-        )
+        if self.mixed:
+            self.graph = step_graphs(self.instance, self.centres, np.asarray(self.cands))
+        else:
+            poses = np.vstack([self.centres, self.goals, np.asarray(self.cands).reshape(-1, 2)])
+            self.graph = RegionGraph.build(
+                self.instance.free_space, poses, self.r, deadline=self.deadline
+            )
         self.graphs += 1
         self.pose_of = list(range(n))
         self.spot_mask = ((1 << len(self.cands)) - 1) << (2 * n)
@@ -147,11 +170,14 @@ class Attempt:
             xy = self.goals[d]
         else:
             xy = self.cands[pose - 2 * n]
-            key = (round(xy[0], 9), round(xy[1], 9))
+            key: tuple = (round(xy[0], 9), round(xy[1], 9))
+            if self.mixed:  # one spot per disc parked there: its obstacle radius is exact
+                key = (*key, d)
             k = self._spot_index.get(key)
             if k is None:
                 k = self._spot_index[key] = len(self.spot_xy)
                 self.spot_xy.append(xy)
+                self.spot_owner.append(d)
             dst = ("b", k)
         self.steps.append(Step(d, self.places[d], dst))
         self.places[d] = dst
@@ -199,7 +225,7 @@ class Attempt:
             if nxt is None:
                 return self._bridge_home("stuck")
             queue.insert(nxt + 1, i)
-        return AttemptResult(self.steps, self.spot_xy, self.graphs)
+        return AttemptResult(self.steps, self.spot_xy, self.graphs, self._owners())
 
     def _bridge_home(self, why: str) -> AttemptResult | None:
         """Stuck: the rest of the plan from a bidirectional arrangement tree (:mod:`.bridge`)
@@ -228,7 +254,10 @@ class Attempt:
                 self._move(d, dst)
         self.bridged += 1
         self.failure = ""
-        return AttemptResult(self.steps, self.spot_xy, self.graphs)
+        return AttemptResult(self.steps, self.spot_xy, self.graphs, self._owners())
+
+    def _owners(self) -> list[int]:
+        return list(self.spot_owner) if self.mixed else []
 
     def _save(self) -> tuple:
         return (
@@ -238,13 +267,15 @@ class Attempt:
             list(self.pose_of),
             len(self.spot_xy),
             dict(self._spot_index),
+            len(self.spot_owner),
         )
 
     def _restore(self, saved: tuple) -> None:
-        centres, places, n_steps, pose_of, n_spots, index = saved
+        centres, places, n_steps, pose_of, n_spots, index, n_owners = saved
         self.centres, self.places, self.pose_of = centres, places, pose_of
         del self.steps[n_steps:]
         del self.spot_xy[n_spots:]
+        del self.spot_owner[n_owners:]
         self._spot_index = index
         self._walk_lines = None
 
@@ -264,7 +295,7 @@ class Attempt:
         of them is taken (first never through one displaced before: no ping-pong; then never
         through one displaced twice).
         """
-        g = self.graph
+        g = mover_graph(self.graph, d)
         own = ~(1 << self.pose_of[d])
         occ = self._occupied(d)
         forbid = self._home_mask(chain) & own
@@ -298,7 +329,7 @@ class Attempt:
             touched = found[1]
             blockers = self._blockers(i, touched)
             if not blockers:
-                if self.graph.query(self.pose_of[i], n + i, self._occupied(i)).ok:
+                if query(self.graph, self.pose_of[i], n + i, self._occupied(i), i).ok:
                     self._move(i, n + i)
                     return True
                 return False
@@ -336,10 +367,14 @@ class Attempt:
         ).reshape(-1, 2)
         lines = self._lines()
         here = self.centres[b]
+        reach = r_b = None
+        if self.radii is not None:  # discs of different sizes: b covers goal j within r_b + r_j
+            r_b = float(self.radii[b])
+            reach = r_b + self.radii[[j for j in self._unfinished() if j != b]]
         scored = []
         for s in spots:
             p = np.asarray(self.cands[s - 2 * n])
-            cost = self.maker.score(p, goals_left, lines, here)
+            cost = self.maker.score(p, goals_left, lines, here, reach, r_b)
             if extra is not None:
                 cost += extra[s].bit_count()
             if self.noise:
@@ -365,11 +400,11 @@ class Attempt:
                 continue
             if not self._may_go_home(x, wider, chain | {b}) or depth + 1 >= self.home_depth:
                 return False
-            if self.graph.query(self.pose_of[x], n + x, self._occupied(x)).ok:
+            if query(self.graph, self.pose_of[x], n + x, self._occupied(x), x).ok:
                 self._move(x, n + x)
             elif not self._send_home(x, wider, chain | {b}, depth + 1):
                 return False
-        if self.graph.query(self.pose_of[b], n + b, self._occupied(b)).ok:
+        if query(self.graph, self.pose_of[b], n + b, self._occupied(b), b).ok:
             self._move(b, n + b)
             return True
         return False
@@ -379,7 +414,7 @@ class Attempt:
         n, g = self.n, self.graph
         occ = self._occupied(b)
         src = self.pose_of[b]
-        if self._may_go_home(b, avoid, chain) and g.query(src, n + b, occ).ok:
+        if self._may_go_home(b, avoid, chain) and query(g, src, n + b, occ, b).ok:
             self._move(b, n + b)
             return True
         if depth < self.home_depth and self._may_go_home(b, avoid, chain):
@@ -387,11 +422,11 @@ class Attempt:
             if self._send_home(b, avoid, chain, depth):
                 return True
             self._restore(saved)
-        reach = g.reachable_poses(src, occ) & self.spot_mask & ~avoid
+        reach = reachable_poses(g, src, occ, b) & self.spot_mask & ~avoid
         if reach:
             spots = [p for p in range(2 * n, 2 * n + len(self.cands)) if (reach >> p) & 1]
             best = self._spot_order(b, spots)[0]
-            if g.query(src, best, occ).ok:
+            if query(g, src, best, occ, b).ok:
                 self._move(b, best)
                 return True
         if depth >= 2:
@@ -409,7 +444,7 @@ class Attempt:
                     s, wider, chain | {b}, depth + 1
                 ):
                     return False
-            if g.query(self.pose_of[b], t, self._occupied(b)).ok:
+            if query(g, self.pose_of[b], t, self._occupied(b), b).ok:
                 self._move(b, t)
                 return True
             return False
@@ -425,7 +460,7 @@ class Attempt:
         """
         if not spots:
             return []
-        g, src = self.graph, self.pose_of[d]
+        g, src = mover_graph(self.graph, d), self.pose_of[d]
         own = ~(1 << src)
         occ = self._occupied(d)
         found = walks_to_poses(g, src, spots, occ, self._home_mask(chain) & own, self.deadline)

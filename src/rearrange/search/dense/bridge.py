@@ -11,8 +11,9 @@ reach, then *advances*: every other disc that can go straight to its target does
 is *connected* to the nearest nodes of the other tree by sending discs straight to where
 the other node has them; when that succeeds the moves of the two tree paths and the
 connection (the goal tree's reversed) are a plan from the stuck arrangement to the goals.
-Every move is a query on the exact region graph.  The growth is bounded by a node count,
-not by the clock, so the same seed gives the same plan.
+Every move is a query on the exact region graph (discs of different sizes: a
+:class:`~rearrange.radius_graphs.RadiusGraphs`, each move asked in the mover's graph).  The
+growth is bounded by a node count, not by the clock, so the same seed gives the same plan.
 
 References
 ----------
@@ -27,6 +28,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, NamedTuple
 
 from rearrange.bits import bits
+from rearrange.radius_graphs import mover_graph, query, reachable_poses
 from rearrange.search.tree import ArrangementTree
 from rearrange.search.walks import min_constraint_walk
 
@@ -35,6 +37,7 @@ if TYPE_CHECKING:
 
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["BridgeMove", "bridge"]
 
@@ -76,7 +79,7 @@ class _Tree(ArrangementTree):
 class _Bridge:
     def __init__(
         self,
-        graph: RegionGraph,
+        graph: RegionGraph | RadiusGraphs,
         free_poses: int,
         rng: np.random.Generator,
         deadline: Deadline,
@@ -87,7 +90,7 @@ class _Bridge:
         self.deadline = deadline
 
     def ok(self, arr: Arrangement, d: int, dst: int) -> bool:
-        return self.graph.query(arr[d], dst, _occupied(arr, d)).ok
+        return query(self.graph, arr[d], dst, _occupied(arr, d), d).ok
 
     def advance(
         self, arr: Arrangement, target: Arrangement, frozen: frozenset[int] = frozenset()
@@ -114,18 +117,18 @@ class _Bridge:
             return None
         rng = self.rng
         i = away[int(rng.integers(len(away)))]
-        q = g.query(arr[i], target[i], _occupied(arr, i))
+        q = query(g, arr[i], target[i], _occupied(arr, i), i)
         blockers = [j for j, p in enumerate(arr) if (q.blockers >> p) & 1 and j != i]
         movers = blockers if blockers and rng.random() < 0.8 else [i, *blockers]
         for k in rng.permutation(len(movers)):
             d = movers[int(k)]
             occ = _occupied(arr, d)
-            reach = g.reachable_poses(arr[d], occ) & self.free_poses & ~occ & ~(1 << arr[d])
+            reach = reachable_poses(g, arr[d], occ, d) & self.free_poses & ~occ & ~(1 << arr[d])
             cands = bits(reach)
             if not cands:
                 continue
             dst = cands[int(rng.integers(len(cands)))]
-            if g.query(arr[d], dst, occ).ok:
+            if query(g, arr[d], dst, occ, d).ok:
                 return BridgeMove(d, arr[d], dst)
         return None
 
@@ -137,7 +140,9 @@ class _Bridge:
         if not away:
             return []
         i = away[int(rng.integers(len(away)))]
-        found = min_constraint_walk(g, arr[i], target[i], _occupied(arr, i), deadline=self.deadline)
+        found = min_constraint_walk(
+            mover_graph(g, i), arr[i], target[i], _occupied(arr, i), deadline=self.deadline
+        )
         if found is None:
             return []
         touched = found[1]
@@ -147,12 +152,12 @@ class _Bridge:
         for k in rng.permutation(len(on_walk)):
             d = on_walk[int(k)]
             occ = _occupied(tuple(pos), d)
-            reach = g.reachable_poses(pos[d], occ) & self.free_poses & ~occ & ~(1 << pos[d])
+            reach = reachable_poses(g, pos[d], occ, d) & self.free_poses & ~occ & ~(1 << pos[d])
             cands = bits(reach & ~touched) or bits(reach)
             if not cands:
                 continue
             dst = cands[int(rng.integers(len(cands)))]
-            if g.query(pos[d], dst, occ).ok:
+            if query(g, pos[d], dst, occ, d).ok:
                 moves.append(BridgeMove(d, pos[d], dst))
                 pos[d] = dst
         return moves
@@ -167,7 +172,7 @@ class _Bridge:
 
 
 def bridge(
-    graph: RegionGraph,
+    graph: RegionGraph | RadiusGraphs,
     start: Arrangement,
     goal: Arrangement,
     free_poses: int,

@@ -21,6 +21,14 @@ transfers are kept.  Without ``optimize`` the search stops after ``attempts`` at
 it has a plan (or at once when the plan meets the lower bound); with it, it goes on until
 the deadline.
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
+
+Discs of different sizes: every graph is one region graph per radius
+(:class:`~rearrange.radius_graphs.RadiusGraphs`, a move of disc ``i`` asked in the graph of
+radius ``r_i``, where disc ``j`` standing is the circle ``r_i + r_j``); the lower bound and the
+feedback order use the exact pair overlaps (``r_i + r_j``); the plan's problem gives each
+spot the radius of the one disc parked on it
+(:func:`~rearrange.search.clearing_radii.spots_problem`), so the check, the shortening and the
+polish replay exactly what the attempt did.
 """
 
 from __future__ import annotations
@@ -34,6 +42,7 @@ import numpy as np
 
 from rearrange.deadline import Deadline, DeadlineExceeded
 from rearrange.geometry.region_graph import RegionGraph
+from rearrange.search.clearing_radii import spots_problem, step_graphs
 from rearrange.search.dense.attempt import Attempt
 from rearrange.search.dense.order import (
     Dependencies,
@@ -55,6 +64,7 @@ from rearrange.search.shorten import replay_ok, shorten_moves
 if TYPE_CHECKING:
     from rearrange.instance import Instance
     from rearrange.problem import Move, Problem
+    from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["DenseOptions", "dense_plan"]
 
@@ -92,7 +102,11 @@ def default_spots(instance: Instance) -> int:
     (``benchmarks/results/dense_bridge.txt``) while costing transfers at lower density."""
     n = instance.n
     area = instance.workspace_polygon.area
-    density = n * math.pi * float(instance.radius) ** 2 / area if area > 0 else 0.0
+    if instance.radius is None:  # discs of different sizes: the area they cover
+        covered = math.pi * sum(float(r) ** 2 for r in instance.radii)
+        density = covered / area if area > 0 else 0.0
+    else:
+        density = n * math.pi * float(instance.radius) ** 2 / area if area > 0 else 0.0
     return max(60, 2 * n) if density >= 1 / 3 else max(24, n)
 
 
@@ -106,7 +120,7 @@ def swapped(instance: Instance) -> Instance:
 @dataclass
 class _Direction:
     instance: Instance
-    graph: RegionGraph
+    graph: RegionGraph | RadiusGraphs
     deps: Dependencies
     order: list[int]
     parked: set[int]
@@ -129,11 +143,15 @@ def _direction(
     instance: Instance, deadline: Deadline, seconds: float, feedback: set[int]
 ) -> _Direction:
     n = instance.n
-    graph = RegionGraph.build(
-        instance.free_space, instance.poses()[: 2 * n], instance.radius, deadline=deadline
-    )
     starts = np.asarray(instance.starts, float).reshape(-1, 2)
     goals = np.asarray(instance.goals, float).reshape(-1, 2)
+    graph: RegionGraph | RadiusGraphs
+    if instance.radius is None:  # discs of different sizes: one graph per radius
+        graph = step_graphs(instance, starts, np.empty((0, 2)))
+    else:
+        graph = RegionGraph.build(
+            instance.free_space, instance.poses()[: 2 * n], instance.radius, deadline=deadline
+        )
     unfinished = [i for i in range(n) if not np.array_equal(starts[i], goals[i])]
     deps = walk_dependencies(graph, n, unfinished, deadline)
     x0, y0, x1, y1 = instance.free_space.bounds
@@ -219,7 +237,10 @@ def dense_plan(
                 stats[key] = stats.get(key, 0) + 1
                 continue
             steps = reverse_steps(res.steps) if backward else res.steps
-            problem = steps_problem(instance, res.spots)
+            if instance.radius is None:  # each spot with the radius of its disc
+                problem = spots_problem(instance, res.spots, res.owners)
+            else:
+                problem = steps_problem(instance, res.spots)
             moves = steps_to_moves(instance, steps)
             graph = problem.graph(inner)
             start = problem.initial_arrangement()

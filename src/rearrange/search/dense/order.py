@@ -2,7 +2,9 @@
 
 Every disc ``i`` not at its goal gets a minimum-constraint walk from its start to its goal on
 the region graph of the starts and goals (:func:`~rearrange.search.walks.min_constraint_walk`,
-counting every other start and goal).  The walk gives two kinds of dependency:
+counting every other start and goal; with discs of different sizes in the graph of disc
+``i``'s radius, where disc ``j``'s start and goal are circles of radius ``r_i + r_j``).  The
+walk gives two kinds of dependency:
 
 * *start* dependencies ``j -> i``: the walk (or ``i``'s goal itself) enters ``j``'s start
   disc, so ``j`` must leave before ``i`` arrives: ``j`` goes home first, or is *parked*;
@@ -32,11 +34,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rearrange.bits import bits
+from rearrange.radius_graphs import mover_graph
 from rearrange.search.walks import min_constraint_walk
 
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["Dependencies", "arrival_order", "feedback_order", "walk_dependencies"]
 
@@ -59,13 +63,15 @@ class Dependencies:
 
 
 def walk_dependencies(
-    graph: RegionGraph, n: int, unfinished: list[int], deadline: Deadline
+    graphs: RegionGraph | RadiusGraphs, n: int, unfinished: list[int], deadline: Deadline
 ) -> Dependencies:
-    """Each unfinished disc's minimum-constraint walk home on ``graph`` (poses: starts, goals)."""
+    """Each unfinished disc's minimum-constraint walk home on ``graphs`` (poses: starts,
+    goals; discs of different sizes: in its own radius's graph)."""
     every = (1 << (2 * n)) - 1
     deps = Dependencies(list(unfinished))
     starts = (1 << n) - 1
     for i in unfinished:
+        graph = mover_graph(graphs, i)
         face = graph.pose_face[n + i]
         cover = graph.labels[face] & starts if face >= 0 else 0
         deps.on_goal[i] = {j for j in bits(cover) if j != i}

@@ -19,7 +19,9 @@ makes finding the feasible times a scan instead of a replay per time.  Every que
 exact region-graph query, and the result is replayed in full
 (:func:`~rearrange.search.shorten.replay_ok`) before it is returned, so it is a valid plan
 of the same problem, never longer.  Deterministic (fixed scan order), stops at the deadline
-with the best valid plan so far.
+with the best valid plan so far.  Discs of different sizes: ``graph`` is a
+:class:`~rearrange.radius_graphs.RadiusGraphs` and each question is asked in the graph of the
+disc that moves (a re-park pose only where that disc may stand).
 
 References: the post-processing of TRLB (Gao, Feng, Yu, "Fast High-Quality Tabletop
 Rearrangement in Bounded Workspace", ICRA 2022), which removes buffer visits a lifting plan
@@ -34,6 +36,7 @@ from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
 from rearrange.problem import Move
+from rearrange.radius_graphs import RadiusGraphs, mover_graph, query
 from rearrange.search.shorten import replay_ok
 
 if TYPE_CHECKING:
@@ -47,7 +50,7 @@ MAX_RUN = 8
 
 
 def polish_moves(
-    graph: RegionGraph,
+    graph: RegionGraph | RadiusGraphs,
     start: Sequence[int],
     moves: Sequence[Move],
     deadline: Deadline,
@@ -60,7 +63,8 @@ def polish_moves(
     ``moves`` unchanged (as fresh moves) if they do not replay.
     """
     plan = [Move(m.obj, m.src, m.dst) for m in moves]
-    spare = list(range(len(graph.pose_face))) if poses is None else list(poses)
+    n_poses = graph.n_poses if isinstance(graph, RadiusGraphs) else len(graph.pose_face)
+    spare = list(range(n_poses)) if poses is None else list(poses)
     try:
         if not replay_ok(graph, list(start), plan, deadline):
             return plan
@@ -77,7 +81,7 @@ def polish_moves(
 class _Polisher:
     def __init__(
         self,
-        graph: RegionGraph,
+        graph: RegionGraph | RadiusGraphs,
         start: list[int],
         plan: list[Move],
         poses: list[int],
@@ -89,15 +93,18 @@ class _Polisher:
         self.poses = poses
         self.deadline = deadline
         self.ats: list[list[int]] = []
-        self._answers: dict[tuple[int, int, int], bool] = {}
+        self._answers: dict[tuple[int, ...], bool] = {}
+        #: discs of different sizes: the radius class of each disc (answers differ by it)
+        self._class = graph.disc_class if isinstance(graph, RadiusGraphs) else None
         self._arrangements()
 
-    def _query(self, src: int, dst: int, mask: int) -> bool:
-        """The region graph's answer, remembered: the same questions recur across runs."""
-        key = (src, dst, mask)
+    def _query(self, src: int, dst: int, mask: int, obj: int) -> bool:
+        """The region graph's answer for disc ``obj``, remembered: the same questions recur
+        across runs."""
+        key = (src, dst, mask) if self._class is None else (src, dst, mask, self._class[obj])
         ok = self._answers.get(key)
         if ok is None:
-            ok = self._answers[key] = self.graph.query(src, dst, mask).ok
+            ok = self._answers[key] = query(self.graph, src, dst, mask, obj).ok
         return ok
 
     def _arrangements(self) -> None:
@@ -118,7 +125,7 @@ class _Polisher:
                 mask |= 1 << (pose if j == obj else p)
         if (mask >> m.src) & 1:
             return False
-        return self._query(m.src, m.dst, mask)
+        return self._query(m.src, m.dst, mask, m.obj)
 
     def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
         """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
@@ -131,7 +138,7 @@ class _Polisher:
                 mask |= 1 << p
         if (mask >> src) & 1 or (mask >> dst) & 1:
             return False
-        return self._query(src, dst, mask)
+        return self._query(src, dst, mask, obj)
 
     def run(self) -> None:
         improved = True
@@ -218,7 +225,8 @@ class _Polisher:
             for j, p in enumerate(self.ats[t]):
                 if j != obj:
                     busy |= 1 << p
-        labels, pose_face = self.graph.labels, self.graph.pose_face
+        own_graph = mover_graph(self.graph, obj)
+        labels, pose_face = own_graph.labels, own_graph.pose_face
         for c in self.poses:
             if c in used or c == a or pose_face[c] < 0:
                 continue

@@ -6,11 +6,19 @@ spots.  :class:`SpotMaker` proposes candidates for the graph of the next turn (f
 previous turn's graph, whose circles hold every current centre, so one build per turn
 suffices) and scores a spot for a disc that must leave: unfinished goals its disc would
 cover, and the walks still needed that pass near it (both would cost transfers later).
+
+Discs of different sizes (``radii`` given): the graph is a
+:class:`~rearrange.radius_graphs.RadiusGraphs`; candidates come first from the graph of the
+largest radius (up to half of them: such a spot holds any disc), then of the smallest, each
+kept clear for its radius (``r + r_j`` from disc ``j``), as in
+:mod:`~rearrange.search.clearing_radii`.  A spot counts with the largest radius in the graph
+of a turn; whether the disc that parks there fits is decided by its own graph's query.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -21,6 +29,7 @@ from rearrange.search.parking import deep_point
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["SpotMaker"]
 
@@ -28,19 +37,42 @@ __all__ = ["SpotMaker"]
 class SpotMaker:
     """Spot candidates and their scores for one attempt."""
 
-    def __init__(self, free_space: shapely.Polygon, r: float, max_spots: int) -> None:
+    def __init__(
+        self,
+        free_space: shapely.Polygon,
+        r: float,
+        max_spots: int,
+        radii: np.ndarray | None = None,
+        space_for: Callable[[float], shapely.Polygon] | None = None,
+    ) -> None:
         self.space = free_space
         self.r = r
         self.max_spots = max_spots
+        #: discs of different sizes: each disc's radius, and where a centre of radius r may be
+        self.radii = None if radii is None else np.asarray(radii, dtype=float)
+        self._space_for = space_for
+        self._spaces: dict[float, shapely.Polygon] = {r: free_space}
         #: a face's shape -> its deep point inside the free space (or None); the faces far
         #: from the discs that moved are the same from one turn's graph to the next
-        self._deep: dict[frozenset, tuple[float, float] | None] = {}
+        self._deep: dict[frozenset | tuple, tuple[float, float] | None] = {}
 
-    def clear(self, p: tuple[float, float], centres: np.ndarray) -> bool:
-        """Clear of every disc, or inside one disc's circle but not on top of it."""
+    def clear(self, p: tuple[float, float], centres: np.ndarray, r: float | None = None) -> bool:
+        """Clear of every disc, or inside one disc's circle but not on top of it (for a disc
+        of radius ``r``, default :attr:`r`; discs of different sizes: ``r + r_j`` from ``j``)."""
+        r = self.r if r is None else r
         d = np.hypot(centres[:, 0] - p[0], centres[:, 1] - p[1])
-        near = d < 2 * self.r * (1 + 1e-3)
-        return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * self.r)
+        if self.radii is not None:
+            near = d < (r + self.radii) * (1 + 1e-3)
+        else:
+            near = d < 2 * self.r * (1 + 1e-3)
+        return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * r)
+
+    def space_for(self, r: float) -> shapely.Polygon:
+        """Where the centre of a disc of radius ``r`` may be (cached)."""
+        if r not in self._spaces:
+            assert self._space_for is not None
+            self._spaces[r] = self._space_for(r)
+        return self._spaces[r]
 
     def candidates(
         self,
@@ -54,6 +86,10 @@ class SpotMaker:
         """``kept`` (still clear) plus deep points of the faces of ``graph`` at most one disc
         covers (``occupied``: the poses of ``graph`` where discs stand), fewest unfinished
         goals (``unfinished_goals``, a pose mask of ``graph``) covered first."""
+        if self.radii is not None:
+            return self._sized_candidates(
+                graph, occupied, centres, unfinished_goals, kept, deadline
+            )
         chosen = [p for p in kept if self.clear(p, centres)]
         cands = sorted(
             ((label & unfinished_goals).bit_count(), label.bit_count(), f)
@@ -74,16 +110,57 @@ class SpotMaker:
                 chosen.append(p)
         return chosen
 
-    def _deep_point(self, graph: RegionGraph, f: int) -> tuple[float, float] | None:
-        """Face ``f``'s deep point in the free space, remembered by the face's shape."""
-        key = face_key(graph, f)
+    def _sized_candidates(
+        self,
+        graphs: RadiusGraphs,
+        occupied: int,
+        centres: np.ndarray,
+        unfinished_goals: int,
+        kept: list[tuple[float, float]],
+        deadline: Deadline,
+    ) -> list[tuple[float, float]]:
+        """:meth:`candidates` for discs of different sizes: up to half of the spots from the
+        graph of the largest radius (they hold any disc), the rest from the smallest's."""
+        assert self.radii is not None
+        small, big = float(self.radii.min()), float(self.radii.max())
+        chosen = [p for p in kept if self.clear(p, centres, small)]
+        for r, limit in ((big, self.max_spots // 2), (small, self.max_spots)):
+            graph = graphs.problem.graph_for_radius(r, deadline)
+            cands = sorted(
+                ((label & unfinished_goals).bit_count(), label.bit_count(), f)
+                for f, label in enumerate(graph.labels)
+                if (label & occupied).bit_count() <= 1
+            )
+            for _, _, f in cands:
+                if len(chosen) >= limit:
+                    break
+                deadline.check()
+                p = self._deep_point(graph, f, r)
+                if p is None:
+                    continue
+                if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in chosen):
+                    continue
+                if self.clear(p, centres, r):
+                    chosen.append(p)
+        return chosen
+
+    def _deep_point(
+        self, graph: RegionGraph, f: int, r: float | None = None
+    ) -> tuple[float, float] | None:
+        """Face ``f``'s deep point in the free space, remembered by the face's shape (and,
+        discs of different sizes, the radius ``r`` of the graph)."""
+        key: frozenset | tuple | None = face_key(graph, f)
+        if key is not None and r is not None:
+            key = (r, key)
         if key is not None and key in self._deep:
             return self._deep[key]
         poly = graph.face_polygon(f)
         p = None
+        r_face = self.r if r is None else r
+        space = self.space if r is None else self.space_for(r)
         if not poly.is_empty and poly.area > 0:
-            p = deep_point(poly, self.r)
-            if p is not None and not self.space.contains(shapely.Point(p)):
+            p = deep_point(poly, r_face)
+            if p is not None and not space.contains(shapely.Point(p)):
                 p = None
         if key is not None:
             self._deep[key] = p
@@ -95,13 +172,19 @@ class SpotMaker:
         goals_left: np.ndarray,
         walk_lines: shapely.Geometry | None,
         here: np.ndarray,
+        reach: np.ndarray | float | None = None,
+        r: float | None = None,
     ) -> float:
-        """Lower is better: goals covered (2 each), walks near it (1), a little distance."""
-        r = self.r
+        """Lower is better: goals covered (2 each), walks near it (1), a little distance.
+
+        Discs of different sizes: ``r`` is the parked disc's radius and ``reach[k]`` the
+        distance within which it covers goal ``k`` (``r + r_k``); defaults ``r``, ``2r``."""
+        r = self.r if r is None else r
+        reach = 2 * r if reach is None else reach
         cost = 0.0
         if len(goals_left):
             d = np.hypot(goals_left[:, 0] - p[0], goals_left[:, 1] - p[1])
-            cost += 2.0 * float((d < 2 * r).sum())
+            cost += 2.0 * float((d < reach).sum())
         if walk_lines is not None and not walk_lines.is_empty:
             near = walk_lines.distance(shapely.Point(p))
             cost += max(0.0, 1.0 - near / (2 * r))
