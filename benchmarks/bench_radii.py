@@ -15,6 +15,10 @@ the density and places the discs largest first with the generator's own sampler;
 3. *Solved %* of the default planner with all radii distinct, ``--per-cell`` instances per
    (n, D) for n = 10, 20, 30 and D = 0.15, 0.2, ``--time-limit`` (60 s) each.  Goal: 100 %.
 
+4. *Dense shelves* (not a goal of issue 13, not in the default parts): the ``dense``
+   planner's solved % and median transfers at D = 0.3, n = 10, 20, 30, uniform against all
+   radii distinct, ``--per-cell`` instances per cell (``benchmarks/results/radii_dense.txt``).
+
 Run:  ``python benchmarks/bench_radii.py`` (full: up to 120 runs of 60 s in part 3),
 ``--quick`` (fewer instances, 20 s limit), ``--per-cell N``, ``--time-limit S``,
 ``--parts 1,2,3``.  Results: ``benchmarks/results/radii.txt``.
@@ -151,6 +155,34 @@ def part_solved(per_cell: int, limit: float) -> None:
             )
 
 
+def part_dense(per_cell: int, limit: float, density: float = 0.3) -> None:
+    print(
+        f"4. dense solved % and median transfers, D = {density}, uniform vs radii all distinct "
+        f"({SPREAD[0]}:{SPREAD[1]}), {per_cell} instances per cell, {limit:g} s limit"
+    )
+    for n in (10, 20, 30):
+        for kind in ("1", "all"):
+            solved, transfers, times = 0, [], []
+            for seed in range(per_cell):
+                plan = solve(make(kind, n, density, seed), "dense", time_limit=limit, seed=seed)
+                if plan.status == "solved":
+                    solved += 1
+                    transfers.append(plan.stats["transfers"])
+                    times.append(plan.stats["time"])
+            med = (
+                f"median {statistics.median(transfers):5.1f} transfers, "
+                f"{statistics.median(times):6.2f} s"
+                if times
+                else "-"
+            )
+            label = "uniform" if kind == "1" else "mixed"
+            print(
+                f"   n = {n:2}, {label:>7}: {100 * solved / per_cell:5.1f} % "
+                f"({solved}/{per_cell}; {med})",
+                flush=True,
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5 instances, 20 s limit, 5 per cell")
@@ -170,6 +202,8 @@ def main() -> None:
         part_planning(seeds, 30, 0.2, args.time_limit)
     if 3 in parts:
         part_solved(args.per_cell, args.time_limit)
+    if 4 in parts:
+        part_dense(args.per_cell, args.time_limit)
     print(f"({time.perf_counter() - t:.0f} s)")
 
 
