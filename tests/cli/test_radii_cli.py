@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -14,7 +15,6 @@ from rearrange.plan import Plan, PlanMove
 from rearrange.planners import get_planner, planner_names
 
 #: the planners that still take discs of one size only
-ONE_RADIUS = [n for n in planner_names() if not get_planner(n).capabilities.mixed_radii]
 
 MIXED = {
     "format": "rearrangement-instance/2",
@@ -47,11 +47,14 @@ def test_solve_plans_mixed_radii(
 
 
 def test_solve_refuses_mixed_radii_with_exit_2_for_one_radius_planners(
-    mixed_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    mixed_file: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    if not ONE_RADIUS:
-        pytest.skip("every planner takes discs of different sizes")
-    name = ONE_RADIUS[0]
+    name = "dense"  # every planner takes mixed radii now: make one refuse them for the test
+    cls = get_planner(name)
+    monkeypatch.setattr(cls, "capabilities", replace(cls.capabilities, mixed_radii=False))
     args = ["solve", str(mixed_file), "-o", str(tmp_path / "p.json"), "-p", name]
     code, _, err = run(capsys, *args)
     assert code == 2
@@ -160,7 +163,7 @@ def test_schema_describes_both_formats(capsys: pytest.CaptureFixture[str]) -> No
 def test_planners_say_which_take_discs_of_different_sizes(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    from rearrange.planners import get_planner, planner_names
+    from rearrange.planners import get_planner
 
     code, out, _ = run(capsys, "planners")
     assert code == 0

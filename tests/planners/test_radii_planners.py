@@ -35,17 +35,19 @@ MIXED = parse_instance(
 REFUSING = [n for n in planner_names() if not get_planner(n).capabilities.mixed_radii]
 
 
-def test_the_planners_of_one_radius_are_the_dense_ones() -> None:
-    assert set(REFUSING) <= {"dense"}
-    assert not {"dfs_dp", "mrs", "informed", "brute_force", "clearing"} & set(REFUSING)
+def test_every_planner_takes_discs_of_different_sizes() -> None:
+    assert REFUSING == []
 
 
-@pytest.mark.parametrize("name", REFUSING)
-def test_a_planner_of_one_radius_refuses_discs_of_different_sizes(name: str) -> None:
+def test_a_planner_of_one_radius_refuses_discs_of_different_sizes(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    cls = get_planner("dense")  # made a planner of one radius for the test
+    monkeypatch.setattr(cls, "capabilities", replace(cls.capabilities, mixed_radii=False))
     with pytest.raises(MixedRadiiError) as info:
-        solve(MIXED, planner=name, time_limit=5)
+        solve(MIXED, planner="dense", time_limit=5)
     msg = str(info.value)
-    assert msg.startswith(f"planner {name!r} does not support discs of different sizes yet")
+    assert msg.startswith("planner 'dense' does not support discs of different sizes yet")
     assert "radii 1 to 2" in msg and "\n" not in msg
     assert isinstance(info.value, InstanceError)  # the CLI's one line, exit 2
 
