@@ -54,8 +54,14 @@ def chain() -> Instance:
 
 
 def corridor_swap() -> Instance:
-    """A swap in a corridor one disc wide: no number of buffers helps."""
-    return make({"width": 10, "height": 2.5}, 1.0, [(2, 1.25), (8, 1.25)], [(8, 1.25), (2, 1.25)])
+    """A swap in a corridor one disc wide: no number of buffers helps.
+
+    The corridor is a polygon: the pipeline decides rectangle corridors exactly before any
+    planner runs (``rearrange.search.corridor``), and these tests are about the planners' own
+    search on a hopeless instance.
+    """
+    outline = [(0, 0), (10, 0), (10, 2.5), (0, 2.5)]
+    return make({"polygon": outline}, 1.0, [(2, 1.25), (8, 1.25)], [(8, 1.25), (2, 1.25)])
 
 
 def room_with_post() -> Instance:
