@@ -39,6 +39,7 @@ from rearrange.search.shorten import replay_ok
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.geometry.region_graph.graph import Query
 
 __all__ = ["polish_moves"]
 
@@ -90,6 +91,8 @@ class _Polisher:
         self.deadline = deadline
         self.ats: list[list[int]] = []
         self._answers: dict[tuple[int, int, int], bool] = {}
+        #: (move, disc) -> the move's mask without the disc, its query, the poses near it
+        self._without: dict[tuple[int, int], tuple[int, Query | None, int]] = {}
         self._arrangements()
 
     def _query(self, src: int, dst: int, mask: int) -> bool:
@@ -101,6 +104,7 @@ class _Polisher:
         return ok
 
     def _arrangements(self) -> None:
+        self._without.clear()  # move numbers change with the plan
         at = list(self.start)
         self.ats = []
         for m in self.plan:
@@ -109,16 +113,37 @@ class _Polisher:
         self.ats.append(at)
 
     def _ok(self, u: int, obj: int, pose: int) -> bool:
-        """Does move ``u`` (of another disc) succeed with ``obj`` standing at ``pose``?"""
+        """Does move ``u`` (of another disc) succeed with ``obj`` standing at ``pose``?
+
+        Answered from the move's query without ``obj`` where that decides it (the same
+        answer as the full query): it fails for every superset of its blockers, and its
+        walk stays valid when ``pose`` covers none of its faces nor the end faces (then
+        the ends escape the same discs).  The full query only where ``pose`` is near.
+        """
         m = self.plan[u]
         at = self.ats[u]
-        mask = 0
-        for j, p in enumerate(at):
-            if j != m.obj:
-                mask |= 1 << (pose if j == obj else p)
-        if (mask >> m.src) & 1:
+        key = (u, obj)
+        base = self._without.get(key)
+        if base is None:
+            rest = 0
+            for j, p in enumerate(at):
+                if j != m.obj and j != obj:
+                    rest |= 1 << p
+            q = self.graph.query(m.src, m.dst, rest) if not (rest >> m.src) & 1 else None
+            near = 0
+            if q is not None and q.ok:
+                labels, pose_face = self.graph.labels, self.graph.pose_face
+                near = q.touched | labels[pose_face[m.src]] | labels[pose_face[m.dst]]
+            base = self._without[key] = (rest, q, near)
+        rest, q, near = base
+        bit = 1 << pose
+        if pose == m.src or q is None:
             return False
-        return self._query(m.src, m.dst, mask)
+        if not q.ok or rest & bit:
+            return q.ok  # fails with more discs too; or pose taken already: the same mask
+        if not near & bit:
+            return True
+        return self._query(m.src, m.dst, rest | bit)
 
     def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
         """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
