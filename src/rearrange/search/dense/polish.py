@@ -93,6 +93,7 @@ class _Polisher:
         self._answers: dict[tuple[int, int, int], bool] = {}
         #: (move, disc) -> the move's mask without the disc, its query, the poses near it
         self._without: dict[tuple[int, int], tuple[int, Query | None, int]] = {}
+        self._bases: dict[tuple[int, int, int], tuple[Query | None, int]] = {}
         self._arrangements()
 
     def _query(self, src: int, dst: int, mask: int) -> bool:
@@ -102,6 +103,20 @@ class _Polisher:
         if ok is None:
             ok = self._answers[key] = self.graph.query(src, dst, mask).ok
         return ok
+
+    def _base(self, src: int, dst: int, rest: int) -> tuple[Query | None, int]:
+        """The query of a move with ``rest`` occupied (``None``: ``src`` taken) and the
+        poses whose discs would touch its walk or its end faces, remembered."""
+        key = (src, dst, rest)
+        found = self._bases.get(key)
+        if found is None:
+            q = self.graph.query(src, dst, rest) if not (rest >> src) & 1 else None
+            near = 0
+            if q is not None and q.ok:
+                labels, pose_face = self.graph.labels, self.graph.pose_face
+                near = q.touched | labels[pose_face[src]] | labels[pose_face[dst]]
+            found = self._bases[key] = (q, near)
+        return found
 
     def _arrangements(self) -> None:
         self._without.clear()  # move numbers change with the plan
@@ -129,11 +144,7 @@ class _Polisher:
             for j, p in enumerate(at):
                 if j != m.obj and j != obj:
                     rest |= 1 << p
-            q = self.graph.query(m.src, m.dst, rest) if not (rest >> m.src) & 1 else None
-            near = 0
-            if q is not None and q.ok:
-                labels, pose_face = self.graph.labels, self.graph.pose_face
-                near = q.touched | labels[pose_face[m.src]] | labels[pose_face[m.dst]]
+            q, near = self._base(m.src, m.dst, rest)
             base = self._without[key] = (rest, q, near)
         rest, q, near = base
         bit = 1 << pose
