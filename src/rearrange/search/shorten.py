@@ -74,6 +74,9 @@ def shorten_moves(
 def _shorten(
     graph: RegionGraph | RadiusGraphs, start: Sequence[int], plan: list[Move], deadline: Deadline
 ):
+    # in a plan that replays, the moves after a merge see the arrangement they saw before:
+    # only the merged window needs replaying (the same answers as replaying the rest too)
+    window_only = replay_ok(graph, list(start), plan, deadline)
     improved = True
     while improved:
         improved = False
@@ -88,7 +91,8 @@ def _shorten(
                 middle = plan[k + 1 : nxt]
                 head = [] if merged.src == merged.dst else [merged]
                 candidate = head + middle + plan[nxt + 1 :]
-                if replay_ok(graph, list(at), candidate, deadline):
+                replayed = head + middle if window_only else candidate
+                if replay_ok(graph, list(at), replayed, deadline):
                     plan[k:] = candidate
                     improved = True
                     continue  # try the same place again: the disc may skip further
