@@ -94,6 +94,8 @@ class _Polisher:
         #: (move, disc) -> the move's mask without the disc, its query, the poses near it
         self._without: dict[tuple[int, int], tuple[int, Query | None, int]] = {}
         self._bases: dict[tuple[int, int, int], tuple[Query | None, int]] = {}
+        #: runs that could not be improved: (arrangement at the run, its moves)
+        self._failed: set[tuple[tuple[int, ...], tuple[tuple[int, int, int], ...]]] = set()
         self._arrangements()
 
     def _query(self, src: int, dst: int, mask: int) -> bool:
@@ -186,11 +188,19 @@ class _Polisher:
         plan = self.plan
         obj = plan[k].obj
         own = [i for i in range(k, len(plan)) if plan[i].obj == obj][:MAX_RUN]
+        if len(own) < 2:
+            return False
+        # the answer depends only on the arrangement at k and the moves up to the run's end:
+        # a run that failed before, unchanged, fails again (later passes ask only new ones)
+        key = (tuple(self.ats[k]), tuple((m.obj, m.src, m.dst) for m in plan[k : own[-1] + 1]))
+        if key in self._failed:
+            return False
         for last in range(len(own) - 1, 0, -1):
             if self._collapse(obj, own[: last + 1]):
                 return True
             if last >= 2 and self._repark(obj, own[: last + 1]):
                 return True
+        self._failed.add(key)
         return False
 
     def _window(self, obj: int, own: list[int]) -> list[int]:
