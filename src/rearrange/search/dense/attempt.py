@@ -69,6 +69,7 @@ class Attempt:
         steps_per_n: int = 6,
         noise: float = 0.0,
         bridge_nodes: int = 500,
+        deep_points: dict | None = None,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -89,7 +90,7 @@ class Attempt:
         self._spot_index: dict[tuple[float, float], int] = {}
         self.steps: list[Step] = []
         self.max_spots = max_spots
-        self.maker = SpotMaker(instance.free_space, self.r, max_spots)
+        self.maker = SpotMaker(instance.free_space, self.r, max_spots, deep_points)
         self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
         for i, goals in deps.goals_on_walk.items():
             for j in goals:

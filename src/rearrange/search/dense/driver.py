@@ -168,6 +168,7 @@ def dense_plan(
     bound = lower_bound(instance, time_limit=cap)
     stats["lower_bound"] = bound.value
     directions: list[_Direction] = []
+    deep_points: dict = {}  # faces' deep points, shared by the attempts (one free space)
     try:
         feedback = set(bound.feedback_set)  # a feedback set of the reversed graph too
         directions.append(_direction(instance, inner, opts.order_seconds, feedback))
@@ -198,6 +199,7 @@ def dense_plan(
                 opts.steps_per_n,
                 noise,
                 opts.bridge_nodes,
+                deep_points,
             )
             k += 1
             stats["attempts"] += 1

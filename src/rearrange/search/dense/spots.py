@@ -28,13 +28,21 @@ __all__ = ["SpotMaker"]
 class SpotMaker:
     """Spot candidates and their scores for one attempt."""
 
-    def __init__(self, free_space: shapely.Polygon, r: float, max_spots: int) -> None:
+    def __init__(
+        self,
+        free_space: shapely.Polygon,
+        r: float,
+        max_spots: int,
+        deep_points: dict[frozenset, tuple[float, float] | None] | None = None,
+    ) -> None:
         self.space = free_space
         self.r = r
         self.max_spots = max_spots
         #: a face's shape -> its deep point inside the free space (or None); the faces far
-        #: from the discs that moved are the same from one turn's graph to the next
-        self._deep: dict[frozenset, tuple[float, float] | None] = {}
+        #: from the discs that moved are the same from one turn's graph to the next, and
+        #: from one attempt to the next (``deep_points``: a dictionary shared by attempts
+        #: in one free space with one radius)
+        self._deep = {} if deep_points is None else deep_points
 
     def clear(self, p: tuple[float, float], centres: np.ndarray) -> bool:
         """Clear of every disc, or inside one disc's circle but not on top of it."""
@@ -61,6 +69,7 @@ class SpotMaker:
             if (label & occupied).bit_count() <= 1
         )
         r = self.r
+        xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
@@ -68,10 +77,13 @@ class SpotMaker:
             p = self._deep_point(graph, f)
             if p is None:
                 continue
-            if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in chosen):
+            # only spots within r on both axes can be within r (hypot >= each side)
+            box = (np.abs(xy[:, 0] - p[0]) < r) & (np.abs(xy[:, 1] - p[1]) < r)
+            if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in xy[box].tolist()):
                 continue
             if self.clear(p, centres):
                 chosen.append(p)
+                xy = np.vstack([xy, [p]])
         return chosen
 
     def _deep_point(self, graph: RegionGraph, f: int) -> tuple[float, float] | None:
