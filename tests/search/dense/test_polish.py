@@ -74,3 +74,32 @@ def test_a_passed_deadline_gives_the_plan_back_as_it_came():
     graph = _swap_graph()
     moves = [Move(1, 1, 5), Move(0, 0, 4), Move(1, 5, 3), Move(0, 4, 2)]
     assert polish_moves(graph, [0, 1], moves, Deadline.after(0.0)) == moves
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.35, 1), (10, 0.4, 5)])
+def test_answers_read_off_the_query_without_the_disc_equal_the_full_query(n, density, seed):
+    # _ok answers most questions from the move's query without the waiting disc (its
+    # blockers, its walk); every answer must be the region graph's own
+    from rearrange.search.dense.polish import _Polisher
+
+    inst = generate_instance(n, density, seed=seed)
+    opts = DenseOptions(attempts=0, polish=False)
+    found = dense_plan(inst, Deadline.after(60), np.random.default_rng(0), opts)
+    graph = found.problem.graph()
+    start = found.problem.initial_arrangement()
+    plan = list(found.moves)
+    polisher = _Polisher(
+        graph, list(start), plan, list(range(len(graph.pose_face))), Deadline.never()
+    )
+    asked = 0
+    for u, m in enumerate(plan):
+        for obj in {0, n // 2, n - 1} - {m.obj}:
+            for pose in range(len(graph.pose_face)):
+                mask = 0
+                for j, p in enumerate(polisher.ats[u]):
+                    if j != m.obj:
+                        mask |= 1 << (pose if j == obj else p)
+                full = not (mask >> m.src) & 1 and graph.query(m.src, m.dst, mask).ok
+                assert polisher._ok(u, obj, pose) == full, (u, obj, pose)
+                asked += 1
+    assert asked > 1000
