@@ -6,6 +6,9 @@ spots.  :class:`SpotMaker` proposes candidates for the graph of the next turn (f
 previous turn's graph, whose circles hold every current centre, so one build per turn
 suffices) and scores a spot for a disc that must leave: unfinished goals its disc would
 cover, and the walks still needed that pass near it (both would cost transfers later).
+On a full shelf most faces lie next to a spot already chosen: a face whose bounding box (from
+its vertices and arcs, no polygon) lies within ``r`` of a chosen spot is skipped before its
+deep point is made, since that point would be refused for the spacing anyway.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from rearrange.search.parking import deep_point
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.geometry.region_graph.records import Subdivision
 
 __all__ = ["SpotMaker"]
 
@@ -70,10 +74,14 @@ class SpotMaker:
         )
         r = self.r
         xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
+        to_frame = _frame_map(graph)
+        near = _NearSpots(to_frame, r, xy) if to_frame is not None else None
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
+            if near is not None and near.covers(_face_box(graph._sub, f)):
+                continue  # every point of the face is within r of a chosen spot
             p = self._deep_point(graph, f)
             if p is None:
                 continue
@@ -84,6 +92,8 @@ class SpotMaker:
             if self.clear(p, centres):
                 chosen.append(p)
                 xy = np.vstack([xy, [p]])
+                if near is not None:
+                    near.add(p)
         return chosen
 
     def _deep_point(self, graph: RegionGraph, f: int) -> tuple[float, float] | None:
@@ -152,3 +162,75 @@ def face_key(graph: RegionGraph, f: int) -> frozenset | None:
             if he == first:
                 break
     return frozenset(items)
+
+
+def _frame_map(graph: RegionGraph) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """``(origin, rotation, scale)`` taking points into the subdivision's frame, or ``None``
+    without a subdivision (the inverse of the map :func:`face_polygon`'s points get)."""
+    sub = graph._sub
+    if sub is None:
+        return None
+    ca, sa = math.cos(sub.rotation), math.sin(sub.rotation)
+    back = np.array([[ca, -sa], [sa, ca]])  # the shapes' rotation back; its inverse is .T
+    return np.asarray(sub.origin, dtype=float), back.T, float(sub.scale)
+
+
+def _face_box(sub: Subdivision, f: int) -> tuple[float, float, float, float]:
+    """A box holding face ``f`` in the subdivision's frame: its straight pieces' vertices
+    and each arc's ends and axis extremes (so every drawn point of the face lies in it)."""
+    xs: list[float] = []
+    ys: list[float] = []
+    for first in sub.face_cycles[f]:
+        he = first
+        while True:
+            e = he >> 1
+            c = int(sub.e_circle[e])
+            if c < 0:
+                u = sub.e_u[e] if he % 2 == 0 else sub.e_v[e]
+                xs.append(float(sub.vx[u]))
+                ys.append(float(sub.vy[u]))
+            else:
+                cx, cy = (float(v) for v in sub.centers[c])
+                rc = float(sub.radii[c])
+                t0, t1 = float(sub.e_t0[e]), float(sub.e_t1[e])
+                angles = [t0, t1]
+                for k in range(4):  # the axis extremes the arc passes
+                    a = k * math.pi / 2
+                    a += 2 * math.pi * math.ceil((t0 - a) / (2 * math.pi))
+                    if a <= t1:
+                        angles.append(a)
+                for a in angles:
+                    xs.append(cx + rc * math.cos(a))
+                    ys.append(cy + rc * math.sin(a))
+            he = int(sub.he_next[he])
+            if he == first:
+                break
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+class _NearSpots:
+    """The chosen spots in the subdivision's frame: is a face box within ``r`` of one?"""
+
+    def __init__(self, frame: tuple[np.ndarray, np.ndarray, float], r: float, xy: np.ndarray):
+        self.origin, self.rotate, scale = frame
+        self.scale = scale
+        # a margin far above rounding: a box only counts as covered when clearly inside
+        self.limit = (r / scale) * (1 - 1e-6)
+        self.pts = self._into(xy)
+
+    def _into(self, xy: np.ndarray) -> np.ndarray:
+        local = (np.asarray(xy, dtype=float).reshape(-1, 2) - self.origin) / self.scale
+        return local @ self.rotate
+
+    def add(self, p: tuple[float, float]) -> None:
+        self.pts = np.vstack([self.pts, self._into(np.asarray([p]))])
+
+    def covers(self, box: tuple[float, float, float, float]) -> bool:
+        """Some spot has every point of ``box`` (slightly padded) closer than ``r``."""
+        if not len(self.pts):
+            return False
+        x0, y0, x1, y1 = box
+        pad = 1e-6 * self.limit
+        dx = np.maximum(np.abs(self.pts[:, 0] - (x0 - pad)), np.abs(self.pts[:, 0] - (x1 + pad)))
+        dy = np.maximum(np.abs(self.pts[:, 1] - (y0 - pad)), np.abs(self.pts[:, 1] - (y1 + pad)))
+        return bool((dx * dx + dy * dy < self.limit * self.limit).any())
