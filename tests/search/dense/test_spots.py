@@ -7,18 +7,19 @@ import pytest
 
 from rearrange.generation import generate_instance
 from rearrange.problem import Problem
-from rearrange.search.dense.spots import _face_box, _frame_map, _NearSpots
+from rearrange.search.dense.spots import _face_boxes, _frame_map, _NearSpots
 
 
 @pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.4, 5), (12, 0.3, 2)])
 def test_every_drawn_point_of_a_face_lies_in_its_box(n, density, seed):
     graph = Problem(generate_instance(n, density, seed=seed)).graph()
     near = _NearSpots(_frame_map(graph), 1.0, np.zeros((0, 2)))
+    boxes = _face_boxes(graph._sub)
     for f in range(graph.n_faces):
         poly = graph.face_polygon(f)
         if poly.is_empty:
             continue
-        x0, y0, x1, y1 = _face_box(graph._sub, f)
+        x0, y0, x1, y1 = boxes[f]
         pts = near._into(np.asarray(poly.exterior.coords))
         assert (pts[:, 0] >= x0 - 1e-9).all() and (pts[:, 0] <= x1 + 1e-9).all()
         assert (pts[:, 1] >= y0 - 1e-9).all() and (pts[:, 1] <= y1 + 1e-9).all()
@@ -28,6 +29,7 @@ def test_a_face_counts_as_covered_only_when_all_of_it_is_within_r():
     graph = Problem(generate_instance(10, 0.4, seed=5)).graph()
     r = float(generate_instance(10, 0.4, seed=5).radius)
     covered = 0
+    boxes = _face_boxes(graph._sub)
     for f in range(graph.n_faces):
         poly = graph.face_polygon(f)
         if poly.is_empty:
@@ -36,7 +38,7 @@ def test_a_face_counts_as_covered_only_when_all_of_it_is_within_r():
         near = _NearSpots(_frame_map(graph), r, np.array([[spot.x, spot.y]]))
         pts = np.asarray(poly.exterior.coords)
         inside = bool((np.hypot(pts[:, 0] - spot.x, pts[:, 1] - spot.y) < r).all())
-        if near.covers(_face_box(graph._sub, f)):
+        if near.covers(boxes[f]):
             covered += 1
             assert inside, f
     assert covered > 0

@@ -76,12 +76,16 @@ class SpotMaker:
         xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
         to_frame = _frame_map(graph)
         near = _NearSpots(to_frame, r, xy) if to_frame is not None else None
+        boxes = None  # made when first needed
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
-            if near is not None and near.covers(_face_box(graph._sub, f)):
-                continue  # every point of the face is within r of a chosen spot
+            if near is not None and len(near.pts):
+                if boxes is None:
+                    boxes = _face_boxes(graph._sub)
+                if near.covers(boxes[f]):
+                    continue  # every point of the face is within r of a chosen spot
             p = self._deep_point(graph, f)
             if p is None:
                 continue
@@ -175,37 +179,46 @@ def _frame_map(graph: RegionGraph) -> tuple[np.ndarray, np.ndarray, float] | Non
     return np.asarray(sub.origin, dtype=float), back.T, float(sub.scale)
 
 
-def _face_box(sub: Subdivision, f: int) -> tuple[float, float, float, float]:
-    """A box holding face ``f`` in the subdivision's frame: its straight pieces' vertices
-    and each arc's ends and axis extremes (so every drawn point of the face lies in it)."""
-    xs: list[float] = []
-    ys: list[float] = []
-    for first in sub.face_cycles[f]:
-        he = first
-        while True:
-            e = he >> 1
-            c = int(sub.e_circle[e])
-            if c < 0:
-                u = sub.e_u[e] if he % 2 == 0 else sub.e_v[e]
-                xs.append(float(sub.vx[u]))
-                ys.append(float(sub.vy[u]))
-            else:
-                cx, cy = (float(v) for v in sub.centers[c])
-                rc = float(sub.radii[c])
-                t0, t1 = float(sub.e_t0[e]), float(sub.e_t1[e])
-                angles = [t0, t1]
-                for k in range(4):  # the axis extremes the arc passes
-                    a = k * math.pi / 2
-                    a += 2 * math.pi * math.ceil((t0 - a) / (2 * math.pi))
-                    if a <= t1:
-                        angles.append(a)
-                for a in angles:
-                    xs.append(cx + rc * math.cos(a))
-                    ys.append(cy + rc * math.sin(a))
-            he = int(sub.he_next[he])
-            if he == first:
-                break
-    return min(xs), min(ys), max(xs), max(ys)
+def _face_boxes(sub: Subdivision) -> np.ndarray:
+    """``(F, 4)`` boxes ``x0, y0, x1, y1`` holding each face in the subdivision's frame: the
+    origins of its straight half-edges, each arc's ends and the axis extremes it passes (so
+    every drawn point of the face lies in its box); one pass over the half-edges."""
+    n_faces = len(sub.face_cycles)
+    boxes = np.empty((n_faces, 4))
+    boxes[:, :2], boxes[:, 2:] = np.inf, -np.inf
+    he = np.arange(len(sub.he_face))
+    face = np.asarray(sub.he_face)
+    keep = (face >= 0) & (face < n_faces)
+    he, face = he[keep], face[keep]
+    e = he >> 1
+    circle = np.asarray(sub.e_circle)[e]
+    line = circle < 0
+    u = np.where(he % 2 == 0, np.asarray(sub.e_u)[e], np.asarray(sub.e_v)[e])
+    vx, vy = np.asarray(sub.vx, float), np.asarray(sub.vy, float)
+    x0 = np.where(line, vx[u], np.inf)
+    y0 = np.where(line, vy[u], np.inf)
+    x1 = np.where(line, vx[u], -np.inf)
+    y1 = np.where(line, vy[u], -np.inf)
+    arc = ~line
+    if arc.any():
+        c = circle[arc]
+        cx, cy = np.asarray(sub.centers, float)[c].T
+        rc = np.asarray(sub.radii, float)[c]
+        t0, t1 = np.asarray(sub.e_t0, float)[e[arc]], np.asarray(sub.e_t1, float)[e[arc]]
+        xs = [cx + rc * np.cos(t0), cx + rc * np.cos(t1)]
+        ys = [cy + rc * np.sin(t0), cy + rc * np.sin(t1)]
+        for k, (dx, dy) in enumerate(((1, 0), (0, 1), (-1, 0), (0, -1))):
+            a = k * math.pi / 2
+            passes = a + 2 * math.pi * np.ceil((t0 - a) / (2 * math.pi)) <= t1
+            xs.append(np.where(passes, cx + dx * rc, np.nan))
+            ys.append(np.where(passes, cy + dy * rc, np.nan))
+        x0[arc], x1[arc] = np.nanmin(xs, axis=0), np.nanmax(xs, axis=0)
+        y0[arc], y1[arc] = np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+    np.minimum.at(boxes[:, 0], face, x0)
+    np.minimum.at(boxes[:, 1], face, y0)
+    np.maximum.at(boxes[:, 2], face, x1)
+    np.maximum.at(boxes[:, 3], face, y1)
+    return boxes
 
 
 class _NearSpots:
@@ -225,7 +238,7 @@ class _NearSpots:
     def add(self, p: tuple[float, float]) -> None:
         self.pts = np.vstack([self.pts, self._into(np.asarray([p]))])
 
-    def covers(self, box: tuple[float, float, float, float]) -> bool:
+    def covers(self, box: np.ndarray) -> bool:
         """Some spot has every point of ``box`` (slightly padded) closer than ``r``."""
         if not len(self.pts):
             return False
