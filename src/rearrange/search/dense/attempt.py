@@ -79,6 +79,7 @@ class Attempt:
         steps_per_n: int = 6,
         noise: float = 0.0,
         bridge_nodes: int = 500,
+        deep_points: dict | None = None,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -109,6 +110,7 @@ class Attempt:
             max_spots,
             self.radii,
             instance.free_space_for if self.mixed else None,
+            deep_points,
         )
         self.waiting_on_goal: dict[int, set[int]] = {j: set() for j in range(n)}
         for i, goals in deps.goals_on_walk.items():

@@ -42,6 +42,7 @@ from rearrange.search.shorten import replay_ok
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.geometry.region_graph.graph import Query
 
 __all__ = ["polish_moves"]
 
@@ -96,6 +97,11 @@ class _Polisher:
         self._answers: dict[tuple[int, ...], bool] = {}
         #: discs of different sizes: the radius class of each disc (answers differ by it)
         self._class = graph.disc_class if isinstance(graph, RadiusGraphs) else None
+        #: (move, disc) -> the move's mask without the disc, its query, the poses near it
+        self._without: dict[tuple[int, int], tuple[int, Query | None, int]] = {}
+        self._bases: dict[tuple[int, int, int], tuple[Query | None, int]] = {}
+        #: runs that could not be improved: (arrangement at the run, its moves)
+        self._failed: set[tuple[tuple[int, ...], tuple[tuple[int, int, int], ...]]] = set()
         self._arrangements()
 
     def _query(self, src: int, dst: int, mask: int, obj: int) -> bool:
@@ -107,7 +113,22 @@ class _Polisher:
             ok = self._answers[key] = query(self.graph, src, dst, mask, obj).ok
         return ok
 
+    def _base(self, src: int, dst: int, rest: int) -> tuple[Query | None, int]:
+        """The query of a move (discs of one size) with ``rest`` occupied (``None``: ``src``
+        taken) and the poses whose discs would touch its walk or its end faces, remembered."""
+        key = (src, dst, rest)
+        found = self._bases.get(key)
+        if found is None:
+            q = self.graph.query(src, dst, rest) if not (rest >> src) & 1 else None
+            near = 0
+            if q is not None and q.ok:
+                labels, pose_face = self.graph.labels, self.graph.pose_face
+                near = q.touched | labels[pose_face[src]] | labels[pose_face[dst]]
+            found = self._bases[key] = (q, near)
+        return found
+
     def _arrangements(self) -> None:
+        self._without.clear()  # move numbers change with the plan
         at = list(self.start)
         self.ats = []
         for m in self.plan:
@@ -116,16 +137,41 @@ class _Polisher:
         self.ats.append(at)
 
     def _ok(self, u: int, obj: int, pose: int) -> bool:
-        """Does move ``u`` (of another disc) succeed with ``obj`` standing at ``pose``?"""
+        """Does move ``u`` (of another disc) succeed with ``obj`` standing at ``pose``?
+
+        Answered from the move's query without ``obj`` where that decides it (the same
+        answer as the full query): it fails for every superset of its blockers, and its
+        walk stays valid when ``pose`` covers none of its faces nor the end faces (then
+        the ends escape the same discs).  The full query only where ``pose`` is near.
+        """
         m = self.plan[u]
         at = self.ats[u]
-        mask = 0
-        for j, p in enumerate(at):
-            if j != m.obj:
-                mask |= 1 << (pose if j == obj else p)
-        if (mask >> m.src) & 1:
+        if self._class is not None:  # discs of different sizes: the full query, mover's graph
+            mask = 0
+            for j, p in enumerate(at):
+                if j != m.obj:
+                    mask |= 1 << (pose if j == obj else p)
+            if (mask >> m.src) & 1:
+                return False
+            return self._query(m.src, m.dst, mask, m.obj)
+        key = (u, obj)
+        base = self._without.get(key)
+        if base is None:
+            rest = 0
+            for j, p in enumerate(at):
+                if j != m.obj and j != obj:
+                    rest |= 1 << p
+            q, near = self._base(m.src, m.dst, rest)
+            base = self._without[key] = (rest, q, near)
+        rest, q, near = base
+        bit = 1 << pose
+        if pose == m.src or q is None:
             return False
-        return self._query(m.src, m.dst, mask, m.obj)
+        if not q.ok or rest & bit:
+            return q.ok  # fails with more discs too; or pose taken already: the same mask
+        if not near & bit:
+            return True
+        return self._query(m.src, m.dst, rest | bit, m.obj)
 
     def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
         """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
@@ -157,11 +203,19 @@ class _Polisher:
         plan = self.plan
         obj = plan[k].obj
         own = [i for i in range(k, len(plan)) if plan[i].obj == obj][:MAX_RUN]
+        if len(own) < 2:
+            return False
+        # the answer depends only on the arrangement at k and the moves up to the run's end:
+        # a run that failed before, unchanged, fails again (later passes ask only new ones)
+        key = (tuple(self.ats[k]), tuple((m.obj, m.src, m.dst) for m in plan[k : own[-1] + 1]))
+        if key in self._failed:
+            return False
         for last in range(len(own) - 1, 0, -1):
             if self._collapse(obj, own[: last + 1]):
                 return True
             if last >= 2 and self._repark(obj, own[: last + 1]):
                 return True
+        self._failed.add(key)
         return False
 
     def _window(self, obj: int, own: list[int]) -> list[int]:

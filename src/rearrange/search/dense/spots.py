@@ -13,6 +13,10 @@ largest radius (up to half of them: such a spot holds any disc), then of the sma
 kept clear for its radius (``r + r_j`` from disc ``j``), as in
 :mod:`~rearrange.search.clearing_radii`.  A spot counts with the largest radius in the graph
 of a turn; whether the disc that parks there fits is decided by its own graph's query.
+
+On a full shelf most faces lie next to a spot already chosen: a face whose bounding box (from
+its vertices and arcs, no polygon) lies within ``r`` of a chosen spot is skipped before its
+deep point is made, since that point would be refused for the spacing anyway.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from rearrange.search.parking import deep_point
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
+    from rearrange.geometry.region_graph.records import Subdivision
     from rearrange.radius_graphs import RadiusGraphs
 
 __all__ = ["SpotMaker"]
@@ -44,6 +49,7 @@ class SpotMaker:
         max_spots: int,
         radii: np.ndarray | None = None,
         space_for: Callable[[float], shapely.Polygon] | None = None,
+        deep_points: dict[frozenset | tuple, tuple[float, float] | None] | None = None,
     ) -> None:
         self.space = free_space
         self.r = r
@@ -53,8 +59,12 @@ class SpotMaker:
         self._space_for = space_for
         self._spaces: dict[float, shapely.Polygon] = {r: free_space}
         #: a face's shape -> its deep point inside the free space (or None); the faces far
-        #: from the discs that moved are the same from one turn's graph to the next
-        self._deep: dict[frozenset | tuple, tuple[float, float] | None] = {}
+        #: from the discs that moved are the same from one turn's graph to the next, and
+        #: from one attempt to the next (``deep_points``: a dictionary shared by attempts
+        #: in one free space with one radius)
+        self._deep: dict[frozenset | tuple, tuple[float, float] | None] = (
+            {} if deep_points is None else deep_points
+        )
 
     def clear(self, p: tuple[float, float], centres: np.ndarray, r: float | None = None) -> bool:
         """Clear of every disc, or inside one disc's circle but not on top of it (for a disc
@@ -97,17 +107,31 @@ class SpotMaker:
             if (label & occupied).bit_count() <= 1
         )
         r = self.r
+        xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
+        to_frame = _frame_map(graph)
+        near = _NearSpots(to_frame, r, xy) if to_frame is not None else None
+        boxes = None  # made when first needed
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
+            if near is not None and len(near.pts):
+                if boxes is None:
+                    boxes = _face_boxes(graph._sub)
+                if near.covers(boxes[f]):
+                    continue  # every point of the face is within r of a chosen spot
             p = self._deep_point(graph, f)
             if p is None:
                 continue
-            if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in chosen):
+            # only spots within r on both axes can be within r (hypot >= each side)
+            box = (np.abs(xy[:, 0] - p[0]) < r) & (np.abs(xy[:, 1] - p[1]) < r)
+            if any(math.hypot(p[0] - x, p[1] - y) < r for x, y in xy[box].tolist()):
                 continue
             if self.clear(p, centres):
                 chosen.append(p)
+                xy = np.vstack([xy, [p]])
+                if near is not None:
+                    near.add(p)
         return chosen
 
     def _sized_candidates(
@@ -223,3 +247,84 @@ def face_key(graph: RegionGraph, f: int) -> frozenset | None:
             if he == first:
                 break
     return frozenset(items)
+
+
+def _frame_map(graph: RegionGraph) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """``(origin, rotation, scale)`` taking points into the subdivision's frame, or ``None``
+    without a subdivision (the inverse of the map :func:`face_polygon`'s points get)."""
+    sub = graph._sub
+    if sub is None:
+        return None
+    ca, sa = math.cos(sub.rotation), math.sin(sub.rotation)
+    back = np.array([[ca, -sa], [sa, ca]])  # the shapes' rotation back; its inverse is .T
+    return np.asarray(sub.origin, dtype=float), back.T, float(sub.scale)
+
+
+def _face_boxes(sub: Subdivision) -> np.ndarray:
+    """``(F, 4)`` boxes ``x0, y0, x1, y1`` holding each face in the subdivision's frame: the
+    origins of its straight half-edges, each arc's ends and the axis extremes it passes (so
+    every drawn point of the face lies in its box); one pass over the half-edges."""
+    n_faces = len(sub.face_cycles)
+    boxes = np.empty((n_faces, 4))
+    boxes[:, :2], boxes[:, 2:] = np.inf, -np.inf
+    he = np.arange(len(sub.he_face))
+    face = np.asarray(sub.he_face)
+    keep = (face >= 0) & (face < n_faces)
+    he, face = he[keep], face[keep]
+    e = he >> 1
+    circle = np.asarray(sub.e_circle)[e]
+    line = circle < 0
+    u = np.where(he % 2 == 0, np.asarray(sub.e_u)[e], np.asarray(sub.e_v)[e])
+    vx, vy = np.asarray(sub.vx, float), np.asarray(sub.vy, float)
+    x0 = np.where(line, vx[u], np.inf)
+    y0 = np.where(line, vy[u], np.inf)
+    x1 = np.where(line, vx[u], -np.inf)
+    y1 = np.where(line, vy[u], -np.inf)
+    arc = ~line
+    if arc.any():
+        c = circle[arc]
+        cx, cy = np.asarray(sub.centers, float)[c].T
+        rc = np.asarray(sub.radii, float)[c]
+        t0, t1 = np.asarray(sub.e_t0, float)[e[arc]], np.asarray(sub.e_t1, float)[e[arc]]
+        xs = [cx + rc * np.cos(t0), cx + rc * np.cos(t1)]
+        ys = [cy + rc * np.sin(t0), cy + rc * np.sin(t1)]
+        for k, (dx, dy) in enumerate(((1, 0), (0, 1), (-1, 0), (0, -1))):
+            a = k * math.pi / 2
+            passes = a + 2 * math.pi * np.ceil((t0 - a) / (2 * math.pi)) <= t1
+            xs.append(np.where(passes, cx + dx * rc, np.nan))
+            ys.append(np.where(passes, cy + dy * rc, np.nan))
+        x0[arc], x1[arc] = np.nanmin(xs, axis=0), np.nanmax(xs, axis=0)
+        y0[arc], y1[arc] = np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+    np.minimum.at(boxes[:, 0], face, x0)
+    np.minimum.at(boxes[:, 1], face, y0)
+    np.maximum.at(boxes[:, 2], face, x1)
+    np.maximum.at(boxes[:, 3], face, y1)
+    return boxes
+
+
+class _NearSpots:
+    """The chosen spots in the subdivision's frame: is a face box within ``r`` of one?"""
+
+    def __init__(self, frame: tuple[np.ndarray, np.ndarray, float], r: float, xy: np.ndarray):
+        self.origin, self.rotate, scale = frame
+        self.scale = scale
+        # a margin far above rounding: a box only counts as covered when clearly inside
+        self.limit = (r / scale) * (1 - 1e-6)
+        self.pts = self._into(xy)
+
+    def _into(self, xy: np.ndarray) -> np.ndarray:
+        local = (np.asarray(xy, dtype=float).reshape(-1, 2) - self.origin) / self.scale
+        return local @ self.rotate
+
+    def add(self, p: tuple[float, float]) -> None:
+        self.pts = np.vstack([self.pts, self._into(np.asarray([p]))])
+
+    def covers(self, box: np.ndarray) -> bool:
+        """Some spot has every point of ``box`` (slightly padded) closer than ``r``."""
+        if not len(self.pts):
+            return False
+        x0, y0, x1, y1 = box
+        pad = 1e-6 * self.limit
+        dx = np.maximum(np.abs(self.pts[:, 0] - (x0 - pad)), np.abs(self.pts[:, 0] - (x1 + pad)))
+        dy = np.maximum(np.abs(self.pts[:, 1] - (y0 - pad)), np.abs(self.pts[:, 1] - (y1 + pad)))
+        return bool((dx * dx + dy * dy < self.limit * self.limit).any())
