@@ -96,18 +96,27 @@ class DenseOptions:
     )
 
 
+def density_of(instance: Instance) -> float:
+    """The area the discs cover over the workspace's area."""
+    area = instance.workspace_polygon.area
+    if instance.radius is None:  # discs of different sizes
+        covered = math.pi * sum(float(r) ** 2 for r in instance.radii)
+    else:
+        covered = instance.n * math.pi * float(instance.radius) ** 2
+    return covered / area if area > 0 else 0.0
+
+
+def full_shelf(instance: Instance) -> bool:
+    """Density >= 1/3: small, scattered free faces."""
+    return density_of(instance) >= 1 / 3
+
+
 def default_spots(instance: Instance) -> int:
     """Spot candidates per turn: ``max(24, n)``; on a full shelf (density >= 1/3, where
     the free faces are small and scattered) ``max(60, 2n)``, measured to solve more there
     (``benchmarks/results/dense_bridge.txt``) while costing transfers at lower density."""
     n = instance.n
-    area = instance.workspace_polygon.area
-    if instance.radius is None:  # discs of different sizes: the area they cover
-        covered = math.pi * sum(float(r) ** 2 for r in instance.radii)
-        density = covered / area if area > 0 else 0.0
-    else:
-        density = n * math.pi * float(instance.radius) ** 2 / area if area > 0 else 0.0
-    return max(60, 2 * n) if density >= 1 / 3 else max(24, n)
+    return max(60, 2 * n) if full_shelf(instance) else max(24, n)
 
 
 def swapped(instance: Instance) -> Instance:
@@ -193,6 +202,7 @@ def dense_plan(
         stats["order_parked"] = len(directions[0].parked)
         since_plan = 0
         k = 0
+        cpsat_first = full_shelf(instance)
         while True:
             inner.check()
             if best.moves is not None and not opts.optimize and since_plan >= opts.attempts:
@@ -224,7 +234,9 @@ def dense_plan(
             if best.moves is not None:
                 since_plan += 1
             # first TRLB's order in each direction, then CP-SAT's, then noisy alternations
-            order = d.feedback_order if (k - 1) // turns % 2 == 0 else d.order
+            # (on a full shelf CP-SAT's first: fewer discs parked, more attempts finish)
+            trlb = (k - 1) // turns % 2 == 0
+            order = d.feedback_order if trlb != cpsat_first else d.order
             if noise:  # later attempts: the order locally shuffled too
                 jitter = rng.normal(0.0, 1.5 * noise, len(order))
                 order = [
