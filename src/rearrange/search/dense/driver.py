@@ -8,8 +8,8 @@ follow TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`: the e
 feedback set of the lower bound parked, the rest in a topological order of the dependency
 graph without it; a feedback set of the swapped instance too, whose graph is the reverse),
 the next two the CP-SAT order, both without noise (on a full shelf, density >= 1/3, the
-CP-SAT order first: ``benchmarks/results/dense_order.txt``); later ones alternate the two orders with
-seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
+CP-SAT order first: ``benchmarks/results/dense_order.txt``); later ones alternate the two
+orders with seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
 spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per tree
 (:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
 final problem (starts, goals, spots used), shortened
