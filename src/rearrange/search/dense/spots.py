@@ -39,6 +39,18 @@ if TYPE_CHECKING:
 __all__ = ["SpotMaker"]
 
 
+def _ranked_faces(
+    graph: RegionGraph, occupied: int, unfinished_goals: int
+) -> list[tuple[int, int, int]]:
+    """``(goals covered, circles covering, face)`` of the faces at most one disc covers
+    (``occupied``: the poses where discs stand), fewest unfinished goals covered first."""
+    return sorted(
+        ((label & unfinished_goals).bit_count(), label.bit_count(), f)
+        for f, label in enumerate(graph.labels)
+        if (label & occupied).bit_count() <= 1
+    )
+
+
 class SpotMaker:
     """Spot candidates and their scores for one attempt."""
 
@@ -101,11 +113,7 @@ class SpotMaker:
                 graph, occupied, centres, unfinished_goals, kept, deadline
             )
         chosen = [p for p in kept if self.clear(p, centres)]
-        cands = sorted(
-            ((label & unfinished_goals).bit_count(), label.bit_count(), f)
-            for f, label in enumerate(graph.labels)
-            if (label & occupied).bit_count() <= 1
-        )
+        cands = _ranked_faces(graph, occupied, unfinished_goals)
         r = self.r
         xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
         to_frame = _frame_map(graph)
@@ -150,11 +158,7 @@ class SpotMaker:
         chosen = [p for p in kept if self.clear(p, centres, small)]
         for r, limit in ((big, self.max_spots // 2), (small, self.max_spots)):
             graph = graphs.problem.graph_for_radius(r, deadline)
-            cands = sorted(
-                ((label & unfinished_goals).bit_count(), label.bit_count(), f)
-                for f, label in enumerate(graph.labels)
-                if (label & occupied).bit_count() <= 1
-            )
+            cands = _ranked_faces(graph, occupied, unfinished_goals)
             for _, _, f in cands:
                 if len(chosen) >= limit:
                     break
