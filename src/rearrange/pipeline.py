@@ -67,7 +67,7 @@ def _sampled_buffers(
 ) -> np.ndarray | None:
     if count is None:
         count = default_buffer_count(instance.n)
-    if count <= 0:
+    if count <= 0 or instance.free_space.area <= 0:  # no room to sample in (a corridor 2r deep)
         return None
     return sample_buffers(instance, int(count), rng)
 

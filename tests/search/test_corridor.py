@@ -121,3 +121,9 @@ def test_random_corridors_agree_with_the_order_rule(seed: int) -> None:
         assert plan.status == "solved" and check_plan(plan).solved
         moved = sum(1 for s, g in zip(starts, goals, strict=True) if s != g)
         assert len(plan.moves) == moved
+
+
+@pytest.mark.parametrize("planner", ["dfs_dp", "informed"])
+def test_a_time_limit_too_short_for_the_corridor_is_a_timeout(planner: str) -> None:
+    plan = solve(SHELF, planner, time_limit=1e-9)
+    assert plan.status == "timeout" and not plan.moves

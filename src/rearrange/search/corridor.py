@@ -74,7 +74,8 @@ def corridor_axis(instance: Instance) -> int | None:
 def corridor_plan(instance: Instance, deadline: Deadline | None = None) -> CorridorAnswer | None:
     """The exact answer when ``instance`` is a corridor (see the module docstring), else None.
 
-    ``None`` also when the greedy pass finds no movable disc (then the planners decide).
+    ``None`` also when the greedy pass finds no movable disc (then the planners decide) or
+    ``deadline`` expires during it (then the caller's search reports the timeout).
     """
     axis = corridor_axis(instance)
     if axis is None:
@@ -101,8 +102,8 @@ def corridor_plan(instance: Instance, deadline: Deadline | None = None) -> Corri
     todo = [i for i in range(instance.n) if not np.array_equal(starts[i], goals[i])]
     moves: list[PlanMove] = []
     while todo:
-        if deadline is not None:
-            deadline.check()
+        if deadline is not None and deadline.expired():
+            return None  # the caller's own search then reports the timeout
         mover = next((i for i in todo if _can_move(instance, i, at, along_g[i], radii)), None)
         if mover is None:
             return None
