@@ -16,7 +16,6 @@ import shapely
 
 from rearrange.erosion import erode_polygon
 from rearrange.instance import Instance
-from rearrange.instance.model import RectangleWorkspace
 
 #: Relative shrink of the radius that opens a passage exactly one disc wide.
 SLACK = 1e-9
@@ -30,12 +29,6 @@ def _pieces(region: shapely.Geometry) -> int:
 
 def tight_passage(instance: Instance) -> float | None:
     """A disc radius for which the workspace has a passage exactly that disc wide, or None."""
-    if isinstance(instance.workspace, RectangleWorkspace):
-        w, h = instance.workspace.width, instance.workspace.height
-        for r in sorted(set(instance.radii)):
-            if min(w, h) <= 2 * r < min(w, h) * (1 + 2 * SLACK):
-                return float(r)
-        return None
     poses = instance.poses()
     for r in sorted(set(instance.radii)):
         exact = erode_polygon(instance.workspace_polygon, r, poses)
