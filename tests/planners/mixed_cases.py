@@ -28,7 +28,7 @@ TWO_ALCOVES = [
 NARROW, WIDE = 4, 5
 
 
-def _mixed(polygon: list, radii: list, starts: list, goals: list, buffers=()) -> Instance:
+def mixed_instance(polygon: list, radii: list, starts: list, goals: list, buffers=()) -> Instance:
     return parse_instance(
         {
             "format": "rearrangement-instance/2",
@@ -43,19 +43,19 @@ def _mixed(polygon: list, radii: list, starts: list, goals: list, buffers=()) ->
 
 def gap(r_mover: float) -> Instance:
     """Disc 0 (radius ``r_mover``) crosses past disc 1 (radius 1); a buffer in the alcove."""
-    return _mixed(
+    return mixed_instance(
         ALCOVE, [r_mover, 1.0], [[2, 2], [10, 1]], [[18, 2], [10.2, 1]], buffers=[[10, 5.5]]
     )
 
 
 def big_first() -> Instance:
     """Small disc 0 from the alcove to the corridor's middle; big disc 1 along the corridor."""
-    return _mixed(ALCOVE, [0.6, 1.4], [[10, 6], [2, 2]], [[10, 1.5], [18, 2]])
+    return mixed_instance(ALCOVE, [0.6, 1.4], [[10, 6], [2, 2]], [[10, 1.5], [18, 2]])
 
 
 def two_alcoves(wide: bool = True) -> Instance:
     """Disc 1 (radius 1.4) blocks disc 0 (radius 1); buffers in the narrow (and wide) alcove."""
     buffers = [[6.2, 5.5]] + ([[16, 5.5]] if wide else [])
-    return _mixed(
+    return mixed_instance(
         TWO_ALCOVES, [1.0, 1.4], [[2, 2], [11, 1.4]], [[22, 2], [11.3, 1.4]], buffers=buffers
     )

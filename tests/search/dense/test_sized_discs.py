@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from mixed_cases import big_first, gap
+from mixed_cases import big_first, gap, mixed_instance
 
 from rearrange.check import check_plan
 from rearrange.deadline import Deadline
 from rearrange.generation import generate_instance
-from rearrange.instance import Instance, parse_instance
+from rearrange.instance import Instance
 from rearrange.plan import Plan
 from rearrange.problem import Move
 from rearrange.radius_graphs import RadiusGraphs
@@ -38,28 +38,17 @@ NARROW_AND_WIDE = [
 ]  # fmt: skip
 
 
-def _mixed(polygon: list, radii: list, starts: list, goals: list) -> Instance:
-    return parse_instance(
-        {
-            "format": "rearrangement-instance/2",
-            "workspace": {"polygon": polygon},
-            "radii": radii,
-            "starts": starts,
-            "goals": goals,
-        }
-    )
-
-
 def small_must_park() -> Instance:
     """The small disc 0 (radius 1) blocks the corridor the big disc 1 (radius 1.4) crosses;
     the only place off its way is the narrow alcove, which holds the small disc only."""
-    return _mixed(NARROW_ONLY, [1.0, 1.4], [[11, 1], [22, 2]], [[11.3, 1], [2, 2]])
+    return mixed_instance(NARROW_ONLY, [1.0, 1.4], [[11, 1], [22, 2]], [[11.3, 1], [2, 2]])
 
 
 def big_must_park() -> Instance:
     """The big disc 1 (radius 1.4) blocks the corridor disc 0 (radius 1) crosses; it fits
     only in the wide alcove (the narrow one is 2.4 wide)."""
-    return _mixed(NARROW_AND_WIDE, [1.0, 1.4], [[6.2, 2], [11, 1.4]], [[22, 2], [11.3, 1.4]])
+    starts, goals = [[6.2, 2], [11, 1.4]], [[22, 2], [11.3, 1.4]]
+    return mixed_instance(NARROW_AND_WIDE, [1.0, 1.4], starts, goals)
 
 
 def _plan(inst: Instance, seed: int = 0, **opts):
