@@ -1,4 +1,5 @@
-"""rearrange: uniform object rearrangement planning for identical discs.
+"""rearrange: uniform object rearrangement planning for discs (equal, or of
+different sizes: the paper's first future work).
 
 The package follows the pipeline of Wang, Gao, Nakhimovich, Yu and Bekris (ICRA 2021):
 instances -> region graph -> monotone and non-monotone planners -> plans -> exact checker.

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 
 app = typer.Typer(
     name="rearrange",
-    help="Plan the rearrangement of identical discs: generate, inspect, solve, check, render.",
+    help="Plan the rearrangement of discs (one size or many): generate, solve, check, render.",
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -106,4 +106,4 @@ def version() -> None:
 
 @app.callback()
 def _root() -> None:
-    """Plan the rearrangement of identical discs: generate, inspect, solve, check, render."""
+    """Plan the rearrangement of discs (one size or many): generate, solve, check, render."""
