@@ -61,6 +61,7 @@ from rearrange.search.parking import (
     steps_to_moves,
 )
 from rearrange.search.shorten import replay_ok, shorten_moves
+from rearrange.search.windows import monotone_windows
 
 if TYPE_CHECKING:
     from rearrange.instance import Instance
@@ -91,6 +92,12 @@ class DenseOptions:
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     polish: bool = option(
         True, "collapse, re-time and re-park each disc's runs of moves (dense.polish)"
+    )
+    windows: int = option(
+        10,
+        "window searches per disc on the best plan (search.windows; a work budget, so the "
+        "same plan on any machine; with optimize: until the deadline; 0: off)",
+        ge=0,
     )
     reserve: float = option(
         0.12, "seconds per disc kept for paths and the checker (with a limit)", ge=0, le=60
@@ -172,6 +179,30 @@ def _direction(
     return _Direction(instance, graph, deps, order, parked, first)
 
 
+def _improve_windows(
+    best: _Best, inner: Deadline, opts: DenseOptions, t0: float, stats: dict[str, Any]
+) -> None:
+    """Shorten the best plan with :func:`~rearrange.search.windows.monotone_windows` (then
+    merge and polish again where it changed): ``windows`` searches per disc, or with
+    ``optimize`` the second half of the time after the first plan."""
+    assert best.moves is not None and best.problem is not None
+    budget = inner
+    if budget.expired():
+        return
+    graph = best.problem.graph(inner)
+    start = best.problem.initial_arrangement()
+    searches = None if opts.optimize else opts.windows * len(start)
+    moves = monotone_windows(graph, start, best.moves, budget, max_searches=searches, stats=stats)
+    if len(moves) < len(best.moves):
+        if opts.shorten:
+            moves = shorten_moves(graph, start, moves, budget)
+        if opts.polish:
+            moves = polish_moves(graph, start, moves, budget)
+        best.moves = moves
+        best.found_at = time.perf_counter() - t0
+        best.history.append((round(best.found_at, 3), len(moves)))
+
+
 def dense_plan(
     instance: Instance,
     deadline: Deadline,
@@ -208,6 +239,11 @@ def dense_plan(
             inner.check()
             if best.moves is not None and not opts.optimize and since_plan >= opts.attempts:
                 break
+            if opts.windows and opts.optimize and best.moves is not None:
+                # the second half of the time after the first plan goes to the windows
+                end = t0 + best.first_at + (inner.at - t0 - best.first_at) / 2
+                if time.perf_counter() >= end:
+                    break
             if best.moves is not None and len(best.moves) <= bound.value:
                 break
             if opts.backward and len(directions) == 1 and k == 1:  # made when first needed
@@ -278,6 +314,8 @@ def dense_plan(
                 best.history.append((round(now, 3), len(moves)))
     except DeadlineExceeded:
         pass
+    if best.moves is not None and best.problem is not None and opts.windows:
+        _improve_windows(best, inner, opts, t0, stats)
     stats["seconds"] = time.perf_counter() - t0
     if best.moves is None:
         return ParkedPlan(None, None, stats, "no plan before the time limit (not a proof)")
