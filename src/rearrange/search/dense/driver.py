@@ -132,10 +132,23 @@ class _Direction:
     instance: Instance
     graph: RegionGraph | RadiusGraphs
     deps: Dependencies
-    order: list[int]
-    parked: set[int]
     #: TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`)
     feedback_order: list[int] = field(default_factory=list)
+    #: CP-SAT's order and the discs it parks, made by :meth:`cpsat_order` when first asked
+    #: (a run that ends after TRLB's orders never pays for the solver)
+    parked: set[int] | None = None
+    _order: list[int] | None = None
+
+    def cpsat_order(self, deadline: Deadline, seconds: float) -> list[int]:
+        """CP-SAT's arrival order (:func:`~rearrange.search.dense.order.arrival_order`)."""
+        if self._order is None:
+            goals = np.asarray(self.instance.goals, float).reshape(-1, 2)
+            x0, y0, x1, y1 = self.instance.free_space.bounds
+            wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
+            self._order, self.parked = arrival_order(
+                self.deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall
+            )
+        return self._order
 
 
 @dataclass
@@ -149,9 +162,7 @@ class _Best:
     history: list[tuple[float, int]] = field(default_factory=list)
 
 
-def _direction(
-    instance: Instance, deadline: Deadline, seconds: float, feedback: set[int]
-) -> _Direction:
+def _direction(instance: Instance, deadline: Deadline, feedback: set[int]) -> _Direction:
     n = instance.n
     starts = np.asarray(instance.starts, float).reshape(-1, 2)
     goals = np.asarray(instance.goals, float).reshape(-1, 2)
@@ -165,11 +176,9 @@ def _direction(
     unfinished = [i for i in range(n) if not np.array_equal(starts[i], goals[i])]
     deps = walk_dependencies(graph, n, unfinished, deadline)
     x0, y0, x1, y1 = instance.free_space.bounds
-    wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
-    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall)
     _, edges = dependency_graph(instance)
     first, _ = feedback_order(deps, edges, feedback, goals, (x0, y0, x1, y1))
-    return _Direction(instance, graph, deps, order, parked, first)
+    return _Direction(instance, graph, deps, first)
 
 
 def dense_plan(
@@ -199,8 +208,7 @@ def dense_plan(
     deep_points: dict = {}  # faces' deep points, shared by the attempts (one free space)
     try:
         feedback = set(bound.feedback_set)  # a feedback set of the reversed graph too
-        directions.append(_direction(instance, inner, opts.order_seconds, feedback))
-        stats["order_parked"] = len(directions[0].parked)
+        directions.append(_direction(instance, inner, feedback))
         since_plan = 0
         k = 0
         cpsat_first = full_shelf(instance)
@@ -211,9 +219,7 @@ def dense_plan(
             if best.moves is not None and len(best.moves) <= bound.value:
                 break
             if opts.backward and len(directions) == 1 and k == 1:  # made when first needed
-                directions.append(
-                    _direction(swapped(instance), inner, opts.order_seconds, feedback)
-                )
+                directions.append(_direction(swapped(instance), inner, feedback))
             d = directions[k % len(directions)]
             backward = d.instance is not instance
             turns = 2 if opts.backward else 1
@@ -237,7 +243,12 @@ def dense_plan(
             # first TRLB's order in each direction, then CP-SAT's, then noisy alternations
             # (on a full shelf CP-SAT's first: fewer discs parked, more attempts finish)
             trlb = (k - 1) // turns % 2 == 0
-            order = d.feedback_order if trlb != cpsat_first else d.order
+            if trlb != cpsat_first:
+                order = d.feedback_order
+            else:
+                order = d.cpsat_order(inner, opts.order_seconds)
+                if d is directions[0]:
+                    stats["order_parked"] = len(d.parked or ())
             if noise:  # later attempts: the order locally shuffled too
                 jitter = rng.normal(0.0, 1.5 * noise, len(order))
                 order = [

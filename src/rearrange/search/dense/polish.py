@@ -127,6 +127,38 @@ class _Polisher:
             found = self._bases[key] = (q, near)
         return found
 
+    def _without_disc(self, u: int, obj: int) -> tuple[int, Query | None, int]:
+        """Move ``u``'s mask without its mover and ``obj``, a query of it, the poses near
+        its walk (discs of one size), remembered per move.
+
+        Where ``obj`` covers neither end face of the move, the walk of the move as planned
+        (every other disc standing) serves: it avoids the smaller mask too, and its ends
+        escape the same discs, so :meth:`_ok` gives the same answers with it; one query per
+        move instead of one per move and disc."""
+        key = (u, obj)
+        base = self._without.get(key)
+        if base is not None:
+            return base
+        self.deadline.check()
+        m = self.plan[u]
+        at = self.ats[u]
+        rest = 0
+        for j, p in enumerate(at):
+            if j != m.obj and j != obj:
+                rest |= 1 << p
+        labels, pose_face = self.graph.labels, self.graph.pose_face
+        bit = 1 << at[obj]
+        fs, fd = pose_face[m.src], pose_face[m.dst]
+        q = None
+        if fs >= 0 and fd >= 0 and not (labels[fs] | labels[fd]) & bit and not (rest >> m.src) & 1:
+            planned, near = self._base(m.src, m.dst, rest | bit)
+            if planned is not None and planned.ok:
+                q = planned
+        if q is None:
+            q, near = self._base(m.src, m.dst, rest)
+        base = self._without[key] = (rest, q, near)
+        return base
+
     def _arrangements(self) -> None:
         self._without.clear()  # move numbers change with the plan
         at = list(self.start)
@@ -154,16 +186,7 @@ class _Polisher:
             if (mask >> m.src) & 1:
                 return False
             return self._query(m.src, m.dst, mask, m.obj)
-        key = (u, obj)
-        base = self._without.get(key)
-        if base is None:
-            rest = 0
-            for j, p in enumerate(at):
-                if j != m.obj and j != obj:
-                    rest |= 1 << p
-            q, near = self._base(m.src, m.dst, rest)
-            base = self._without[key] = (rest, q, near)
-        rest, q, near = base
+        rest, q, near = self._without_disc(u, obj)
         bit = 1 << pose
         if pose == m.src or q is None:
             return False
@@ -172,6 +195,23 @@ class _Polisher:
         if not near & bit:
             return True
         return self._query(m.src, m.dst, rest | bit, m.obj)
+
+    def _waiting_answers(self, obj: int, waits: list[int]) -> tuple[int, int] | None:
+        """What :meth:`_ok` answers for the moves ``waits`` with ``obj`` waiting at any pose,
+        as masks: ``None`` when one of them fails wherever ``obj`` waits, else ``(refused,
+        asked)``: the poses where one fails for sure (a move's source), and the poses where
+        some answer needs its full query; every other pose succeeds for all of them.
+        Discs of different sizes: every pose is asked (:meth:`_ok` has no shortcut there)."""
+        if self._class is not None:
+            return 0, -1
+        refused = asked = 0
+        for u in waits:
+            rest, q, near = self._without_disc(u, obj)
+            if q is None or not q.ok:
+                return None
+            refused |= 1 << self.plan[u].src
+            asked |= near & ~rest
+        return refused, asked & ~refused
 
     def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
         """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
@@ -281,13 +321,21 @@ class _Polisher:
                     busy |= 1 << p
         own_graph = mover_graph(self.graph, obj)
         labels, pose_face = own_graph.labels, own_graph.pose_face
+        waits = [window[s] for s in range(lo, hi)]
+        settled = self._waiting_answers(obj, waits)
+        if settled is None:
+            return False  # a move of the wait fails wherever obj waits
+        refused, asked = settled
         for c in self.poses:
             if c in used or c == a or pose_face[c] < 0:
                 continue
             if labels[pose_face[c]] & busy & ~(1 << c):
                 continue
             self.deadline.check()
-            if not all(self._ok(window[s], obj, c) for s in range(lo, hi)):
+            bit = 1 << c
+            if refused & bit:
+                continue
+            if asked & bit and not all(self._ok(u, obj, c) for u in waits):
                 continue
             s1 = lo
             while not self._own_ok(self._index(own, window, s1), obj, a, c):
