@@ -5,8 +5,10 @@ Cells of density and size; per cell ``--per-cell`` random instances drawn as
 seeds 0, 1, ...), every planner on the same instances with seed 0 and one time limit.  Each
 instance's lower bound (:func:`rearrange.search.lower_bound.lower_bound`: moved discs + a
 minimum feedback vertex set) is computed once.  Reported per cell and planner: solved %, mean
-transfers / lower bound over the solved runs, the worst ratio, and the median time (unsolved
-runs count as the limit).  The table goes to stdout.
+transfers / lower bound over the solved runs, the worst ratio, the median time (unsolved
+runs count as the limit) and the median CPU time of the run (``time.process_time``: on a
+loaded machine the wall time says more about the load than about the planner).
+The table goes to stdout.
 
 Goals (issue 12): D = 0.225, n = 30-50: 100 %, <= 1.10; D = 0.3, n = 30, 50: 100 %, <= 1.5,
 median <= 10 s at n = 50; D = 0.35, n = 30, 40: 100 %, <= 2.0; D = 0.4, n = 20, 30: >= 95 %,
@@ -104,22 +106,23 @@ def main(argv: list[str] | None = None) -> int:
     extra = f", parameters {params}" if params else ""
     print(f"# bench_dense: {per_cell} per cell, {limit:g} s limit, seed 0{extra}", flush=True)
     print(
-        "| D | n | planner | solved | transfers / LB (mean, max) | median s | first plan s "
-        "| first plan / LB |"
+        "| D | n | planner | solved | transfers / LB (mean, max) | median s | median CPU s "
+        "| first plan s | first plan / LB |"
     )
-    print("|---|---|---|---|---|---|---|---|", flush=True)
+    print("|---|---|---|---|---|---|---|---|---|", flush=True)
     for density, n in cells:
         instances = draw_instances(n, density, per_cell)
         bounds = [lower_bound(inst).value for inst in instances]
         for planner in planners:
-            ratios, times, firsts, first_ratios = [], [], [], []
+            ratios, times, cpus, firsts, first_ratios = [], [], [], [], []
             solved = 0
             for inst, lb in zip(instances, bounds, strict=True):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 out = solve_outcome(
                     inst, planner=planner, time_limit=limit, seed=0, params=params or None
                 )
                 took = time.perf_counter() - t0
+                cpus.append(time.process_time() - c0)
                 ok = out.plan.status == "solved"
                 solved += ok
                 times.append(took if ok else limit)
@@ -133,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
                             first_ratios.append(count / max(lb, 1))
                 print(
                     f"  # D={density} n={n} {planner}: {out.plan.status} "
-                    f"{out.plan.stats['transfers']} transfers, LB {lb}, {took:.1f} s",
+                    f"{out.plan.stats['transfers']} transfers, LB {lb}, {took:.1f} s, "
+                    f"CPU {cpus[-1]:.1f} s",
                     file=sys.stderr,
                     flush=True,
                 )
@@ -143,7 +147,8 @@ def main(argv: list[str] | None = None) -> int:
             share = 100 * solved / max(len(instances), 1)
             print(
                 f"| {density} | {n} | {planner} | {share:.0f} % | {ratio} "
-                f"| {statistics.median(times):.1f} | {first} | {first_ratio} |",
+                f"| {statistics.median(times):.1f} | {statistics.median(cpus):.1f} "
+                f"| {first} | {first_ratio} |",
                 flush=True,
             )
     return 0
