@@ -103,3 +103,29 @@ def test_answers_read_off_the_query_without_the_disc_equal_the_full_query(n, den
                 assert polisher._ok(u, obj, pose) == full, (u, obj, pose)
                 asked += 1
     assert asked > 1000
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.35, 1), (12, 0.3, 2)])
+def test_answers_read_off_earlier_queries_equal_the_graphs_own(n, density, seed):
+    # _query answers from the blockers of earlier failures and the walks of earlier
+    # successes between the same poses; on random masks every answer is the graph's own
+    from rearrange.search.dense.polish import _Polisher
+
+    inst = generate_instance(n, density, seed=seed)
+    opts = DenseOptions(attempts=0, polish=False)
+    found = dense_plan(inst, Deadline.after(60), np.random.default_rng(0), opts)
+    graph = found.problem.graph()
+    start = found.problem.initial_arrangement()
+    n_poses = len(graph.pose_face)
+    polisher = _Polisher(graph, list(start), list(found.moves), [], Deadline.never())
+    rng = np.random.default_rng(seed)
+    pairs = [tuple(int(x) for x in rng.choice(n_poses, 2, replace=False)) for _ in range(12)]
+    read_off = 0
+    for _ in range(150):
+        for src, dst in pairs:
+            others = [p for p in range(n_poses) if p not in (src, dst)]
+            taken = rng.choice(others, int(rng.integers(0, n)), replace=False)
+            mask = sum(1 << int(p) for p in taken)
+            read_off += polisher._known(src, dst, mask) is not None
+            assert polisher._query(src, dst, mask, 0) == graph.query(src, dst, mask).ok
+    assert read_off > 100  # the memory answered a good share without a search

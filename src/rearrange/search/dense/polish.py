@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
+from rearrange.geometry.region_graph.graph import Query
 from rearrange.problem import Move
 from rearrange.radius_graphs import RadiusGraphs, mover_graph, query
 from rearrange.search.shorten import replay_ok
@@ -42,12 +43,13 @@ from rearrange.search.shorten import replay_ok
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
-    from rearrange.geometry.region_graph.graph import Query
 
 __all__ = ["polish_moves"]
 
 #: runs longer than this many moves of one disc are not tried as a whole
 MAX_RUN = 8
+#: failures and walks remembered per pair of poses (:meth:`_Polisher._known`)
+MEMO = 16
 
 
 def polish_moves(
@@ -95,6 +97,8 @@ class _Polisher:
         self.deadline = deadline
         self.ats: list[list[int]] = []
         self._answers: dict[tuple[int, ...], bool] = {}
+        #: (src, dst) -> blockers of failed queries, interference sets of face-to-face walks
+        self._memo: dict[tuple[int, int], tuple[list[int], list[int]]] = {}
         #: discs of different sizes: the radius class of each disc (answers differ by it)
         self._class = graph.disc_class if isinstance(graph, RadiusGraphs) else None
         #: (move, disc) -> the move's mask without the disc, its query, the poses near it
@@ -106,12 +110,56 @@ class _Polisher:
 
     def _query(self, src: int, dst: int, mask: int, obj: int) -> bool:
         """The region graph's answer for disc ``obj``, remembered: the same questions recur
-        across runs."""
+        across runs.  Discs of one size: first read off earlier answers between the same
+        poses (:meth:`_known`)."""
         key = (src, dst, mask) if self._class is None else (src, dst, mask, self._class[obj])
         ok = self._answers.get(key)
         if ok is None:
-            ok = self._answers[key] = query(self.graph, src, dst, mask, obj).ok
+            if self._class is not None:
+                ok = query(self.graph, src, dst, mask, obj).ok
+            else:
+                ok = self._ask(src, dst, mask).ok
+            self._answers[key] = ok
         return ok
+
+    def _ask(self, src: int, dst: int, mask: int) -> Query:
+        """The graph's query (discs of one size), or an answer read off earlier queries
+        between the same poses (:meth:`_known`), whose walk (``touched``) is as valid."""
+        q = self._known(src, dst, mask)
+        if q is None:
+            q = self.graph.query(src, dst, mask)
+            self._learn(src, dst, mask, q)
+        return q
+
+    def _known(self, src: int, dst: int, mask: int) -> Query | None:
+        """The answer from earlier queries between ``src`` and ``dst`` (discs of one size),
+        or ``None``: a failure's blockers all in ``mask`` fail it too (the query's
+        contract); a walk from ``src``'s face to ``dst``'s whose faces ``mask`` leaves
+        free (and free end faces) makes it succeed (no walk of faces is given)."""
+        fails, walks = self._memo.get((src, dst), ((), ()))
+        for blockers in fails:
+            if blockers & ~mask == 0:
+                return Query(False, blockers=blockers)
+        labels, pose_face = self.graph.labels, self.graph.pose_face
+        fs, fd = pose_face[src], pose_face[dst]
+        if fs < 0 or fd < 0 or (labels[fs] | labels[fd]) & mask:
+            return None  # the ends need their escapes: ask the graph
+        for touched in walks:
+            if touched & mask == 0:
+                return Query(True, touched=touched)
+        return None
+
+    def _learn(self, src: int, dst: int, mask: int, q: Query) -> None:
+        """Remember ``q`` (the answer with ``mask``) for :meth:`_known`."""
+        fails, walks = self._memo.setdefault((src, dst), ([], []))
+        if not q.ok:
+            if q.blockers and len(fails) < MEMO:
+                fails.append(q.blockers)
+        else:
+            labels, pose_face = self.graph.labels, self.graph.pose_face
+            ends = labels[pose_face[src]] | labels[pose_face[dst]]
+            if not ends & mask and len(walks) < MEMO:  # a walk from face to face
+                walks.append(q.touched)
 
     def _base(self, src: int, dst: int, rest: int) -> tuple[Query | None, int]:
         """The query of a move (discs of one size) with ``rest`` occupied (``None``: ``src``
@@ -119,7 +167,7 @@ class _Polisher:
         key = (src, dst, rest)
         found = self._bases.get(key)
         if found is None:
-            q = self.graph.query(src, dst, rest) if not (rest >> src) & 1 else None
+            q = self._ask(src, dst, rest) if not (rest >> src) & 1 else None
             near = 0
             if q is not None and q.ok:
                 labels, pose_face = self.graph.labels, self.graph.pose_face

@@ -113,6 +113,8 @@ class SpotMaker:
                 graph, occupied, centres, unfinished_goals, kept, deadline
             )
         chosen = [p for p in kept if self.clear(p, centres)]
+        if len(chosen) >= self.max_spots:
+            return chosen  # enough spots: no face need be ranked
         cands = _ranked_faces(graph, occupied, unfinished_goals)
         r = self.r
         xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
