@@ -80,6 +80,7 @@ class Attempt:
         noise: float = 0.0,
         bridge_nodes: int = 500,
         deep_points: dict | None = None,
+        reuse: bool = False,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -127,6 +128,10 @@ class Attempt:
         # the first turn's graph: spot candidates found in the starts-and-goals graph
         self.cands: list[tuple[float, float]] = []
         self.pose_of = list(range(n))
+        #: keep a turn's graph when the next turn's spots are the same (:meth:`_rebuild`)
+        self.reuse = reuse and not self.mixed
+        self.reused = 0
+        self._turn_graphs = False  # is self.graph a turn's graph (its spots: self.cands)?
         self._rebuild(first_graph)
 
     # ------------------------------------------------------------------ state
@@ -145,14 +150,25 @@ class Attempt:
 
     def _rebuild(self, prev: RegionGraph | RadiusGraphs, more: int = 1) -> None:
         """The graph of the next turn: current centres, goals, spot candidates from ``prev``
-        (``more`` times as many as usual)."""
+        (``more`` times as many as usual).
+
+        With :attr:`reuse` (discs of one size), a turn whose spot candidates stay the same
+        keeps ``prev``: every disc stands on one of its poses (a goal or a spot; the poses
+        left empty are circles nobody occupies, which a query ignores), so it answers every
+        question of the arrangement exactly, and the build is saved."""
         n = self.n
         occupied = self._occupied()
         unfinished_goals = sum(1 << (n + j) for j in self._unfinished())
         self.maker.max_spots = more * self.max_spots
+        kept = self.cands
         self.cands = self.maker.candidates(
             prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
         )
+        if self.reuse and more == 1 and self._turn_graphs and self.cands == kept:
+            self.reused += 1
+            self._walk_lines = None
+            return
+        self._turn_graphs = more == 1
         if self.mixed:
             self.graph = step_graphs(self.instance, self.centres, np.asarray(self.cands))
         else:

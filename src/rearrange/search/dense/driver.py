@@ -88,6 +88,9 @@ class DenseOptions:
     bridge_nodes: int = option(
         500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
     )
+    reuse_graphs: bool = option(
+        True, "a turn keeps the last turn's region graph when its spots are the same"
+    )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     polish: bool = option(
         True, "collapse, re-time and re-park each disc's runs of moves (dense.polish)"
@@ -235,6 +238,7 @@ def dense_plan(
                 noise,
                 opts.bridge_nodes,
                 deep_points,
+                opts.reuse_graphs,
             )
             k += 1
             stats["attempts"] += 1
@@ -256,6 +260,7 @@ def dense_plan(
                 ]
             res = attempt.run(order)
             stats["graphs"] += attempt.graphs
+            stats["graphs_reused"] = stats.get("graphs_reused", 0) + attempt.reused
             stats["bridges"] = stats.get("bridges", 0) + attempt.bridges
             stats["bridged"] = stats.get("bridged", 0) + attempt.bridged
             if res is None:
