@@ -121,14 +121,18 @@ class SpotMaker:
         to_frame = _frame_map(graph)
         near = _NearSpots(to_frame, r, xy) if to_frame is not None else None
         boxes = None  # made when first needed
+        covered = None  # the faces the spots kept cover (one numpy pass), then new ones
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
             if near is not None and len(near.pts):
                 if boxes is None:
+                    assert graph._sub is not None
                     boxes = _face_boxes(graph._sub)
-                if near.covers(boxes[f]):
+                if covered is None:
+                    covered, since = near.covers_all(boxes), len(near.pts)
+                if covered[f] or near.covers(boxes[f], since):
                     continue  # every point of the face is within r of a chosen spot
             p = self._deep_point(graph, f)
             if p is None:
@@ -325,12 +329,26 @@ class _NearSpots:
     def add(self, p: tuple[float, float]) -> None:
         self.pts = np.vstack([self.pts, self._into(np.asarray([p]))])
 
-    def covers(self, box: np.ndarray) -> bool:
-        """Some spot has every point of ``box`` (slightly padded) closer than ``r``."""
-        if not len(self.pts):
+    def covers(self, box: np.ndarray, since: int = 0) -> bool:
+        """Some spot (from number ``since`` on) has every point of ``box`` (slightly
+        padded) closer than ``r``."""
+        pts = self.pts[since:]
+        if not len(pts):
             return False
         x0, y0, x1, y1 = box
         pad = 1e-6 * self.limit
-        dx = np.maximum(np.abs(self.pts[:, 0] - (x0 - pad)), np.abs(self.pts[:, 0] - (x1 + pad)))
-        dy = np.maximum(np.abs(self.pts[:, 1] - (y0 - pad)), np.abs(self.pts[:, 1] - (y1 + pad)))
+        dx = np.maximum(np.abs(pts[:, 0] - (x0 - pad)), np.abs(pts[:, 0] - (x1 + pad)))
+        dy = np.maximum(np.abs(pts[:, 1] - (y0 - pad)), np.abs(pts[:, 1] - (y1 + pad)))
         return bool((dx * dx + dy * dy < self.limit * self.limit).any())
+
+    def covers_all(self, boxes: np.ndarray) -> np.ndarray:
+        """:meth:`covers` of every box of ``boxes`` (``(F, 4)``) at once (the same sums)."""
+        if not len(self.pts) or not len(boxes):
+            return np.zeros(len(boxes), dtype=bool)
+        pad = 1e-6 * self.limit
+        px, py = self.pts[None, :, 0], self.pts[None, :, 1]
+        x0, y0 = boxes[:, 0:1] - pad, boxes[:, 1:2] - pad
+        x1, y1 = boxes[:, 2:3] + pad, boxes[:, 3:4] + pad
+        dx = np.maximum(np.abs(px - x0), np.abs(px - x1))
+        dy = np.maximum(np.abs(py - y0), np.abs(py - y1))
+        return (dx * dx + dy * dy < self.limit * self.limit).any(axis=1)
