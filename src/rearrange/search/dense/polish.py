@@ -321,9 +321,25 @@ class _Polisher:
             middle.append(self.plan[u])
         middle.extend(m for t, m in new if t == len(window))
         at = list(self.ats[own[0]])
-        if not replay_ok(self.graph, at, middle, self.deadline) or at != self.ats[ends]:
+        if not self._replay(at, middle) or at != self.ats[ends]:
             return False
         self.plan[own[0] : ends] = middle
+        return True
+
+    def _replay(self, at: list[int], moves: list[Move]) -> bool:
+        """:func:`~rearrange.search.shorten.replay_ok` with the remembered answers
+        (:meth:`_query`); the whole plan is replayed once more by :func:`polish_moves`."""
+        for m in moves:
+            self.deadline.check()
+            if at[m.obj] != m.src:
+                return False
+            mask = 0
+            for j, p in enumerate(at):
+                if j != m.obj:
+                    mask |= 1 << p
+            if (mask >> m.src) & 1 or not self._query(m.src, m.dst, mask, m.obj):
+                return False
+            at[m.obj] = m.dst
         return True
 
     def _prefix_suffix(self, obj: int, window: list[int], a: int, b: int) -> tuple[int, int]:
