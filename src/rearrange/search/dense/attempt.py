@@ -20,7 +20,9 @@ when that does not connect either, or when the step budget is spent.  A blocker 
 go to a spot it cannot reach directly gets its walks to every spot from one search
 (:func:`~rearrange.search.dense.reach.walks_to_poses`), a spot's score plus the discs on
 its walk choosing the spot.  Every move is a query on the exact region graph of the arrangement at
-that moment, so the path realization afterwards cannot fail.
+that moment, so the path realization afterwards cannot fail.  A turn's graph is built anew only
+when its spot candidates changed: otherwise the last one serves (every disc stands on one of its
+poses, and the poses left empty are circles nobody occupies, which no query counts).
 
 Discs of different sizes: each turn's graph is a :class:`~rearrange.radius_graphs.RadiusGraphs`
 (:func:`~rearrange.search.clearing_radii.step_graphs`: a current centre and a goal count with

@@ -11,7 +11,10 @@ the next two the CP-SAT order, both without noise (on a full shelf, density >= 1
 CP-SAT order first: ``benchmarks/results/dense_order.txt``); later ones alternate the two
 orders with seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
 spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per tree
-(:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
+(:mod:`~rearrange.search.dense.bridge`); a turn whose spot candidates are those of the last
+turn keeps that turn's region graph (``reuse_graphs``: about half the builds at D = 0.3,
+``benchmarks/results/dense_turbo.txt``).  CP-SAT's order of a direction is made when an
+attempt first follows it.  Each plan is checked on the region graph of the
 final problem (starts, goals, spots used), shortened
 (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
 parked disc's two moves become one where the plan allows), polished
