@@ -42,3 +42,28 @@ def test_a_face_counts_as_covered_only_when_all_of_it_is_within_r():
             covered += 1
             assert inside, f
     assert covered > 0
+
+
+@pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.4, 5), (12, 0.3, 2)])
+def test_the_scan_in_one_pass_answers_as_face_by_face_and_point_by_point(n, density, seed):
+    # covers_all / _all_clear give the scan's answers for every face / kept spot at once
+    from rearrange.search.dense.spots import SpotMaker
+
+    inst = generate_instance(n, density, seed=seed)
+    graph = Problem(inst).graph()
+    r = float(inst.radius)
+    rng = np.random.default_rng(seed)
+    x0, y0, x1, y1 = inst.free_space.bounds
+    pts = rng.uniform((x0, y0), (x1, y1), (40, 2))
+    near = _NearSpots(_frame_map(graph), r, pts)
+    boxes = _face_boxes(graph._sub)
+    every = near.covers_all(boxes)
+    assert every.tolist() == [near.covers(b) for b in boxes]
+    assert every.any() and not every.all()
+    assert near.covers(boxes[0], since=len(pts)) is False  # no spot after the last
+    maker = SpotMaker(inst.free_space, r, 10)
+    centres = np.asarray(inst.starts, dtype=float).reshape(-1, 2)
+    spots = [tuple(p) for p in pts] + [tuple(centres[0] + (0.05 * r, 0.0)), tuple(centres[1])]
+    clear = maker._all_clear(spots, centres).tolist()
+    assert clear == [maker.clear(p, centres) for p in spots]
+    assert True in clear and False in clear

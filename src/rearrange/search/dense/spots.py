@@ -89,6 +89,17 @@ class SpotMaker:
             near = d < 2 * self.r * (1 + 1e-3)
         return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * r)
 
+    def _all_clear(self, pts: list[tuple[float, float]], centres: np.ndarray) -> np.ndarray:
+        """:meth:`clear` (discs of one size) of every point of ``pts`` at once."""
+        if not pts:
+            return np.zeros(0, dtype=bool)
+        xy = np.asarray(pts, dtype=float).reshape(-1, 2)
+        d = np.hypot(centres[:, 0:1] - xy[None, :, 0], centres[:, 1:2] - xy[None, :, 1])
+        near = d < 2 * self.r * (1 + 1e-3)
+        count = near.sum(axis=0)
+        nearest = np.where(near, d, np.inf).min(axis=0, initial=np.inf)
+        return (count == 0) | ((count == 1) & (nearest >= 0.1 * self.r))
+
     def space_for(self, r: float) -> shapely.Polygon:
         """Where the centre of a disc of radius ``r`` may be (cached)."""
         if r not in self._spaces:
@@ -112,7 +123,7 @@ class SpotMaker:
             return self._sized_candidates(
                 graph, occupied, centres, unfinished_goals, kept, deadline
             )
-        chosen = [p for p in kept if self.clear(p, centres)]
+        chosen = [p for p, ok in zip(kept, self._all_clear(kept, centres), strict=True) if ok]
         if len(chosen) >= self.max_spots:
             return chosen  # enough spots: no face need be ranked
         cands = _ranked_faces(graph, occupied, unfinished_goals)
