@@ -67,3 +67,24 @@ def test_the_scan_in_one_pass_answers_as_face_by_face_and_point_by_point(n, dens
     clear = maker._all_clear(spots, centres).tolist()
     assert clear == [maker.clear(p, centres) for p in spots]
     assert True in clear and False in clear
+
+
+def test_scores_in_one_pass_are_the_scores_one_by_one():
+    import shapely
+
+    from rearrange.search.dense.spots import SpotMaker
+
+    inst = generate_instance(12, 0.3, seed=2)
+    r = float(inst.radius)
+    rng = np.random.default_rng(0)
+    x0, y0, x1, y1 = inst.free_space.bounds
+    pts = rng.uniform((x0, y0), (x1, y1), (30, 2))
+    goals = np.asarray(inst.goals, dtype=float).reshape(-1, 2)
+    starts = np.asarray(inst.starts, dtype=float).reshape(-1, 2)
+    lines = shapely.multilinestrings(shapely.linestrings(np.stack([starts, goals], axis=1)))
+    maker = SpotMaker(inst.free_space, r, 10)
+    for reach, radius in ((None, None), (r + np.full(len(goals), 0.7 * r), 0.7 * r)):
+        every = maker.scores(pts, goals, lines, starts[0], reach, radius)
+        one = [maker.score(p, goals, lines, starts[0], reach, radius) for p in pts]
+        assert every == one  # the very same floats
+    assert maker.scores(pts[:0], goals, lines, starts[0]) == []

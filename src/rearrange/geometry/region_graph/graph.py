@@ -69,7 +69,7 @@ class RegionGraph:
         self.build_seconds = build_seconds
         self.n_poses = len(self.poses)
         self.n_faces = len(labels)
-        self.n_adjacencies = sum(len(nb) for nb in neighbors) // 2
+        self.n_adjacencies = sum(map(len, neighbors)) // 2
         face_poses = [0] * self.n_faces
         for p, f in enumerate(pose_face):
             if f >= 0:

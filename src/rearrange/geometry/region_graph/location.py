@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 import shapely
@@ -49,9 +50,9 @@ class FaceLocator:
         by_circle = arc_ids[np.argsort(ed.e_circle[arc_ids], kind="stable")]
         counts = np.bincount(ed.e_circle[arc_ids], minlength=len(centers))
         starts = np.r_[0, np.cumsum(counts)[:-1]]
-        lens = np.fromiter((len(cs) for cs in near_c), np.int64, len(near_c))
+        lens = np.fromiter(map(len, near_c), np.int64, len(near_c))
         pc_o = np.repeat(np.arange(len(pts)), lens)
-        pc_c = np.fromiter((c for cs in near_c for c in cs), np.int64, int(lens.sum()))
+        pc_c = np.fromiter(chain.from_iterable(near_c), np.int64, int(lens.sum()))
         # only circles that the leftward ray can meet: |dy| < R_c and reaching left of x0
         cc = centers[pc_c]
         rc = circles.radius_of(pc_c)

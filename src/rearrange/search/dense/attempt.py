@@ -368,12 +368,14 @@ class Attempt:
     def _lines(self) -> shapely.Geometry | None:
         """The walks still needed, as straight lines from each unfinished disc to its goal."""
         if self._walk_lines is None:
-            segs = [
-                (tuple(self.centres[j]), tuple(self.goals[j]))
-                for j in self._unfinished()
-                if not np.array_equal(self.centres[j], self.goals[j])
+            left = [
+                j for j in self._unfinished() if not np.array_equal(self.centres[j], self.goals[j])
             ]
-            self._walk_lines = shapely.MultiLineString(segs) if segs else shapely.Point()
+            if left:  # one segment per disc, made in one call
+                ends = np.stack([self.centres[left], self.goals[left]], axis=1)
+                self._walk_lines = shapely.multilinestrings(shapely.linestrings(ends))
+            else:
+                self._walk_lines = shapely.Point()
         return self._walk_lines
 
     def _spot_order(
@@ -391,10 +393,10 @@ class Attempt:
         if self.radii is not None:  # discs of different sizes: b covers goal j within r_b + r_j
             r_b = float(self.radii[b])
             reach = r_b + self.radii[[j for j in self._unfinished() if j != b]]
+        pts = np.asarray([self.cands[s - 2 * n] for s in spots], dtype=float)
+        costs = self.maker.scores(pts, goals_left, lines, here, reach, r_b)
         scored = []
-        for s in spots:
-            p = np.asarray(self.cands[s - 2 * n])
-            cost = self.maker.score(p, goals_left, lines, here, reach, r_b)
+        for s, cost in zip(spots, costs, strict=True):
             if extra is not None:
                 cost += extra[s].bit_count()
             if self.noise:

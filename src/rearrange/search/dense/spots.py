@@ -236,6 +236,31 @@ class SpotMaker:
         cost += 0.02 * float(np.hypot(*(p - here))) / r
         return cost
 
+    def scores(
+        self,
+        pts: np.ndarray,
+        goals_left: np.ndarray,
+        walk_lines: shapely.Geometry | None,
+        here: np.ndarray,
+        reach: np.ndarray | float | None = None,
+        r: float | None = None,
+    ) -> list[float]:
+        """:meth:`score` of every point of ``pts`` (``(K, 2)``), in one pass (the same
+        sums in the same order)."""
+        r = self.r if r is None else r
+        reach = 2 * r if reach is None else reach
+        pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+        cost = [0.0] * len(pts)
+        if len(goals_left):
+            d = np.hypot(goals_left[None, :, 0] - pts[:, 0:1], goals_left[None, :, 1] - pts[:, 1:2])
+            covered = (d < reach).sum(axis=1).tolist()
+            cost = [c + 2.0 * float(k) for c, k in zip(cost, covered, strict=True)]
+        if walk_lines is not None and not walk_lines.is_empty:
+            near = shapely.distance(walk_lines, shapely.points(pts)).tolist()
+            cost = [c + max(0.0, 1.0 - x / (2 * r)) for c, x in zip(cost, near, strict=True)]
+        far = np.hypot(pts[:, 0] - here[0], pts[:, 1] - here[1]).tolist()
+        return [c + 0.02 * x / r for c, x in zip(cost, far, strict=True)]
+
 
 def face_key(graph: RegionGraph, f: int) -> frozenset | None:
     """The shape of face ``f`` as a set of its boundary pieces (rounded): the vertex of each
