@@ -20,7 +20,9 @@ when that does not connect either, or when the step budget is spent.  A blocker 
 go to a spot it cannot reach directly gets its walks to every spot from one search
 (:func:`~rearrange.search.dense.reach.walks_to_poses`), a spot's score plus the discs on
 its walk choosing the spot.  Every move is a query on the exact region graph of the arrangement at
-that moment, so the path realization afterwards cannot fail.
+that moment, so the path realization afterwards cannot fail.  A turn's graph is built anew only
+when its spot candidates changed: otherwise the last one serves (every disc stands on one of its
+poses, and the poses left empty are circles nobody occupies, which no query counts).
 
 Discs of different sizes: each turn's graph is a :class:`~rearrange.radius_graphs.RadiusGraphs`
 (:func:`~rearrange.search.clearing_radii.step_graphs`: a current centre and a goal count with
@@ -80,6 +82,7 @@ class Attempt:
         noise: float = 0.0,
         bridge_nodes: int = 500,
         deep_points: dict | None = None,
+        reuse: bool = False,
     ) -> None:
         self.instance = instance
         self.n = n = instance.n
@@ -127,6 +130,10 @@ class Attempt:
         # the first turn's graph: spot candidates found in the starts-and-goals graph
         self.cands: list[tuple[float, float]] = []
         self.pose_of = list(range(n))
+        #: keep a turn's graph when the next turn's spots are the same (:meth:`_rebuild`)
+        self.reuse = reuse and not self.mixed
+        self.reused = 0
+        self._turn_graphs = False  # is self.graph a turn's graph (its spots: self.cands)?
         self._rebuild(first_graph)
 
     # ------------------------------------------------------------------ state
@@ -145,14 +152,25 @@ class Attempt:
 
     def _rebuild(self, prev: RegionGraph | RadiusGraphs, more: int = 1) -> None:
         """The graph of the next turn: current centres, goals, spot candidates from ``prev``
-        (``more`` times as many as usual)."""
+        (``more`` times as many as usual).
+
+        With :attr:`reuse` (discs of one size), a turn whose spot candidates stay the same
+        keeps ``prev``: every disc stands on one of its poses (a goal or a spot; the poses
+        left empty are circles nobody occupies, which a query ignores), so it answers every
+        question of the arrangement exactly, and the build is saved."""
         n = self.n
         occupied = self._occupied()
         unfinished_goals = sum(1 << (n + j) for j in self._unfinished())
         self.maker.max_spots = more * self.max_spots
+        kept = self.cands
         self.cands = self.maker.candidates(
             prev, occupied, self.centres, unfinished_goals, self.cands, self.deadline
         )
+        if self.reuse and more == 1 and self._turn_graphs and self.cands == kept:
+            self.reused += 1
+            self._walk_lines = None
+            return
+        self._turn_graphs = more == 1
         if self.mixed:
             self.graph = step_graphs(self.instance, self.centres, np.asarray(self.cands))
         else:
@@ -350,12 +368,14 @@ class Attempt:
     def _lines(self) -> shapely.Geometry | None:
         """The walks still needed, as straight lines from each unfinished disc to its goal."""
         if self._walk_lines is None:
-            segs = [
-                (tuple(self.centres[j]), tuple(self.goals[j]))
-                for j in self._unfinished()
-                if not np.array_equal(self.centres[j], self.goals[j])
+            left = [
+                j for j in self._unfinished() if not np.array_equal(self.centres[j], self.goals[j])
             ]
-            self._walk_lines = shapely.MultiLineString(segs) if segs else shapely.Point()
+            if left:  # one segment per disc, made in one call
+                ends = np.stack([self.centres[left], self.goals[left]], axis=1)
+                self._walk_lines = shapely.multilinestrings(shapely.linestrings(ends))
+            else:
+                self._walk_lines = shapely.Point()
         return self._walk_lines
 
     def _spot_order(
@@ -373,10 +393,10 @@ class Attempt:
         if self.radii is not None:  # discs of different sizes: b covers goal j within r_b + r_j
             r_b = float(self.radii[b])
             reach = r_b + self.radii[[j for j in self._unfinished() if j != b]]
+        pts = np.asarray([self.cands[s - 2 * n] for s in spots], dtype=float)
+        costs = self.maker.scores(pts, goals_left, lines, here, reach, r_b)
         scored = []
-        for s in spots:
-            p = np.asarray(self.cands[s - 2 * n])
-            cost = self.maker.score(p, goals_left, lines, here, reach, r_b)
+        for s, cost in zip(spots, costs, strict=True):
             if extra is not None:
                 cost += extra[s].bit_count()
             if self.noise:

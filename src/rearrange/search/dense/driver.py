@@ -11,7 +11,10 @@ the next two the CP-SAT order, both without noise (on a full shelf, density >= 1
 CP-SAT order first: ``benchmarks/results/dense_order.txt``); later ones alternate the two
 orders with seeded noise on the order and the spot scores.  Every attempt gets :func:`default_spots`
 spot candidates per turn and, when stuck, a bridge of ``bridge_nodes`` nodes per tree
-(:mod:`~rearrange.search.dense.bridge`).  Each plan is checked on the region graph of the
+(:mod:`~rearrange.search.dense.bridge`); a turn whose spot candidates are those of the last
+turn keeps that turn's region graph (``reuse_graphs``: about half the builds at D = 0.3,
+``benchmarks/results/dense_turbo.txt``).  CP-SAT's order of a direction is made when an
+attempt first follows it.  Each plan is checked on the region graph of the
 final problem (starts, goals, spots used), shortened
 (:func:`~rearrange.search.shorten.shorten_moves` merges a disc's consecutive moves, so a
 parked disc's two moves become one where the plan allows), polished
@@ -89,6 +92,9 @@ class DenseOptions:
     bridge_nodes: int = option(
         500, "nodes per tree of the bridge grown when an attempt is stuck (0: give up)", ge=0
     )
+    reuse_graphs: bool = option(
+        True, "a turn keeps the last turn's region graph when its spots are the same"
+    )
     shorten: bool = option(True, "merge the detours of every plan (search.shorten)")
     polish: bool = option(
         True, "collapse, re-time and re-park each disc's runs of moves (dense.polish)"
@@ -139,10 +145,23 @@ class _Direction:
     instance: Instance
     graph: RegionGraph | RadiusGraphs
     deps: Dependencies
-    order: list[int]
-    parked: set[int]
     #: TRLB's order (:func:`~rearrange.search.dense.order.feedback_order`)
     feedback_order: list[int] = field(default_factory=list)
+    #: CP-SAT's order and the discs it parks, made by :meth:`cpsat_order` when first asked
+    #: (a run that ends after TRLB's orders never pays for the solver)
+    parked: set[int] | None = None
+    _order: list[int] | None = None
+
+    def cpsat_order(self, deadline: Deadline, seconds: float) -> list[int]:
+        """CP-SAT's arrival order (:func:`~rearrange.search.dense.order.arrival_order`)."""
+        if self._order is None:
+            goals = np.asarray(self.instance.goals, float).reshape(-1, 2)
+            x0, y0, x1, y1 = self.instance.free_space.bounds
+            wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
+            self._order, self.parked = arrival_order(
+                self.deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall
+            )
+        return self._order
 
 
 @dataclass
@@ -156,9 +175,7 @@ class _Best:
     history: list[tuple[float, int]] = field(default_factory=list)
 
 
-def _direction(
-    instance: Instance, deadline: Deadline, seconds: float, feedback: set[int]
-) -> _Direction:
+def _direction(instance: Instance, deadline: Deadline, feedback: set[int]) -> _Direction:
     n = instance.n
     starts = np.asarray(instance.starts, float).reshape(-1, 2)
     goals = np.asarray(instance.goals, float).reshape(-1, 2)
@@ -172,11 +189,9 @@ def _direction(
     unfinished = [i for i in range(n) if not np.array_equal(starts[i], goals[i])]
     deps = walk_dependencies(graph, n, unfinished, deadline)
     x0, y0, x1, y1 = instance.free_space.bounds
-    wall = deadline.remaining() / 4 if math.isfinite(deadline.at) else None
-    order, parked = arrival_order(deps, goals, (x0, y0, x1, y1), seconds, wall_limit=wall)
     _, edges = dependency_graph(instance)
     first, _ = feedback_order(deps, edges, feedback, goals, (x0, y0, x1, y1))
-    return _Direction(instance, graph, deps, order, parked, first)
+    return _Direction(instance, graph, deps, first)
 
 
 def _improve_windows(
@@ -230,8 +245,7 @@ def dense_plan(
     deep_points: dict = {}  # faces' deep points, shared by the attempts (one free space)
     try:
         feedback = set(bound.feedback_set)  # a feedback set of the reversed graph too
-        directions.append(_direction(instance, inner, opts.order_seconds, feedback))
-        stats["order_parked"] = len(directions[0].parked)
+        directions.append(_direction(instance, inner, feedback))
         since_plan = 0
         k = 0
         cpsat_first = full_shelf(instance)
@@ -247,9 +261,7 @@ def dense_plan(
             if best.moves is not None and len(best.moves) <= bound.value:
                 break
             if opts.backward and len(directions) == 1 and k == 1:  # made when first needed
-                directions.append(
-                    _direction(swapped(instance), inner, opts.order_seconds, feedback)
-                )
+                directions.append(_direction(swapped(instance), inner, feedback))
             d = directions[k % len(directions)]
             backward = d.instance is not instance
             turns = 2 if opts.backward else 1
@@ -265,6 +277,7 @@ def dense_plan(
                 noise,
                 opts.bridge_nodes,
                 deep_points,
+                opts.reuse_graphs,
             )
             k += 1
             stats["attempts"] += 1
@@ -273,7 +286,12 @@ def dense_plan(
             # first TRLB's order in each direction, then CP-SAT's, then noisy alternations
             # (on a full shelf CP-SAT's first: fewer discs parked, more attempts finish)
             trlb = (k - 1) // turns % 2 == 0
-            order = d.feedback_order if trlb != cpsat_first else d.order
+            if trlb != cpsat_first:
+                order = d.feedback_order
+            else:
+                order = d.cpsat_order(inner, opts.order_seconds)
+                if d is directions[0]:
+                    stats["order_parked"] = len(d.parked or ())
             if noise:  # later attempts: the order locally shuffled too
                 jitter = rng.normal(0.0, 1.5 * noise, len(order))
                 order = [
@@ -281,6 +299,7 @@ def dense_plan(
                 ]
             res = attempt.run(order)
             stats["graphs"] += attempt.graphs
+            stats["graphs_reused"] = stats.get("graphs_reused", 0) + attempt.reused
             stats["bridges"] = stats.get("bridges", 0) + attempt.bridges
             stats["bridged"] = stats.get("bridged", 0) + attempt.bridged
             if res is None:

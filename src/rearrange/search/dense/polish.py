@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from rearrange.deadline import DeadlineExceeded
+from rearrange.geometry.region_graph.graph import Query
 from rearrange.problem import Move
 from rearrange.radius_graphs import RadiusGraphs, mover_graph, query
 from rearrange.search.shorten import replay_ok
@@ -42,12 +43,13 @@ from rearrange.search.shorten import replay_ok
 if TYPE_CHECKING:
     from rearrange.deadline import Deadline
     from rearrange.geometry.region_graph import RegionGraph
-    from rearrange.geometry.region_graph.graph import Query
 
 __all__ = ["polish_moves"]
 
 #: runs longer than this many moves of one disc are not tried as a whole
 MAX_RUN = 8
+#: failures and walks remembered per pair of poses (:meth:`_Polisher._known`)
+MEMO = 16
 
 
 def polish_moves(
@@ -95,6 +97,8 @@ class _Polisher:
         self.deadline = deadline
         self.ats: list[list[int]] = []
         self._answers: dict[tuple[int, ...], bool] = {}
+        #: (src, dst) -> blockers of failed queries, interference sets of face-to-face walks
+        self._memo: dict[tuple[int, int], tuple[list[int], list[int]]] = {}
         #: discs of different sizes: the radius class of each disc (answers differ by it)
         self._class = graph.disc_class if isinstance(graph, RadiusGraphs) else None
         #: (move, disc) -> the move's mask without the disc, its query, the poses near it
@@ -106,12 +110,56 @@ class _Polisher:
 
     def _query(self, src: int, dst: int, mask: int, obj: int) -> bool:
         """The region graph's answer for disc ``obj``, remembered: the same questions recur
-        across runs."""
+        across runs.  Discs of one size: first read off earlier answers between the same
+        poses (:meth:`_known`)."""
         key = (src, dst, mask) if self._class is None else (src, dst, mask, self._class[obj])
         ok = self._answers.get(key)
         if ok is None:
-            ok = self._answers[key] = query(self.graph, src, dst, mask, obj).ok
+            if self._class is not None:
+                ok = query(self.graph, src, dst, mask, obj).ok
+            else:
+                ok = self._ask(src, dst, mask).ok
+            self._answers[key] = ok
         return ok
+
+    def _ask(self, src: int, dst: int, mask: int) -> Query:
+        """The graph's query (discs of one size), or an answer read off earlier queries
+        between the same poses (:meth:`_known`), whose walk (``touched``) is as valid."""
+        q = self._known(src, dst, mask)
+        if q is None:
+            q = self.graph.query(src, dst, mask)
+            self._learn(src, dst, mask, q)
+        return q
+
+    def _known(self, src: int, dst: int, mask: int) -> Query | None:
+        """The answer from earlier queries between ``src`` and ``dst`` (discs of one size),
+        or ``None``: a failure's blockers all in ``mask`` fail it too (the query's
+        contract); a walk from ``src``'s face to ``dst``'s whose faces ``mask`` leaves
+        free (and free end faces) makes it succeed (no walk of faces is given)."""
+        fails, walks = self._memo.get((src, dst), ((), ()))
+        for blockers in fails:
+            if blockers & ~mask == 0:
+                return Query(False, blockers=blockers)
+        labels, pose_face = self.graph.labels, self.graph.pose_face
+        fs, fd = pose_face[src], pose_face[dst]
+        if fs < 0 or fd < 0 or (labels[fs] | labels[fd]) & mask:
+            return None  # the ends need their escapes: ask the graph
+        for touched in walks:
+            if touched & mask == 0:
+                return Query(True, touched=touched)
+        return None
+
+    def _learn(self, src: int, dst: int, mask: int, q: Query) -> None:
+        """Remember ``q`` (the answer with ``mask``) for :meth:`_known`."""
+        fails, walks = self._memo.setdefault((src, dst), ([], []))
+        if not q.ok:
+            if q.blockers and len(fails) < MEMO:
+                fails.append(q.blockers)
+        else:
+            labels, pose_face = self.graph.labels, self.graph.pose_face
+            ends = labels[pose_face[src]] | labels[pose_face[dst]]
+            if not ends & mask and len(walks) < MEMO:  # a walk from face to face
+                walks.append(q.touched)
 
     def _base(self, src: int, dst: int, rest: int) -> tuple[Query | None, int]:
         """The query of a move (discs of one size) with ``rest`` occupied (``None``: ``src``
@@ -119,13 +167,45 @@ class _Polisher:
         key = (src, dst, rest)
         found = self._bases.get(key)
         if found is None:
-            q = self.graph.query(src, dst, rest) if not (rest >> src) & 1 else None
+            q = self._ask(src, dst, rest) if not (rest >> src) & 1 else None
             near = 0
             if q is not None and q.ok:
                 labels, pose_face = self.graph.labels, self.graph.pose_face
                 near = q.touched | labels[pose_face[src]] | labels[pose_face[dst]]
             found = self._bases[key] = (q, near)
         return found
+
+    def _without_disc(self, u: int, obj: int) -> tuple[int, Query | None, int]:
+        """Move ``u``'s mask without its mover and ``obj``, a query of it, the poses near
+        its walk (discs of one size), remembered per move.
+
+        Where ``obj`` covers neither end face of the move, the walk of the move as planned
+        (every other disc standing) serves: it avoids the smaller mask too, and its ends
+        escape the same discs, so :meth:`_ok` gives the same answers with it; one query per
+        move instead of one per move and disc."""
+        key = (u, obj)
+        base = self._without.get(key)
+        if base is not None:
+            return base
+        self.deadline.check()
+        m = self.plan[u]
+        at = self.ats[u]
+        rest = 0
+        for j, p in enumerate(at):
+            if j != m.obj and j != obj:
+                rest |= 1 << p
+        labels, pose_face = self.graph.labels, self.graph.pose_face
+        bit = 1 << at[obj]
+        fs, fd = pose_face[m.src], pose_face[m.dst]
+        q = None
+        if fs >= 0 and fd >= 0 and not (labels[fs] | labels[fd]) & bit and not (rest >> m.src) & 1:
+            planned, near = self._base(m.src, m.dst, rest | bit)
+            if planned is not None and planned.ok:
+                q = planned
+        if q is None:
+            q, near = self._base(m.src, m.dst, rest)
+        base = self._without[key] = (rest, q, near)
+        return base
 
     def _arrangements(self) -> None:
         self._without.clear()  # move numbers change with the plan
@@ -154,16 +234,7 @@ class _Polisher:
             if (mask >> m.src) & 1:
                 return False
             return self._query(m.src, m.dst, mask, m.obj)
-        key = (u, obj)
-        base = self._without.get(key)
-        if base is None:
-            rest = 0
-            for j, p in enumerate(at):
-                if j != m.obj and j != obj:
-                    rest |= 1 << p
-            q, near = self._base(m.src, m.dst, rest)
-            base = self._without[key] = (rest, q, near)
-        rest, q, near = base
+        rest, q, near = self._without_disc(u, obj)
         bit = 1 << pose
         if pose == m.src or q is None:
             return False
@@ -172,6 +243,23 @@ class _Polisher:
         if not near & bit:
             return True
         return self._query(m.src, m.dst, rest | bit, m.obj)
+
+    def _waiting_answers(self, obj: int, waits: list[int]) -> tuple[int, int] | None:
+        """What :meth:`_ok` answers for the moves ``waits`` with ``obj`` waiting at any pose,
+        as masks: ``None`` when one of them fails wherever ``obj`` waits, else ``(refused,
+        asked)``: the poses where one fails for sure (a move's source), and the poses where
+        some answer needs its full query; every other pose succeeds for all of them.
+        Discs of different sizes: every pose is asked (:meth:`_ok` has no shortcut there)."""
+        if self._class is not None:
+            return 0, -1
+        refused = asked = 0
+        for u in waits:
+            rest, q, near = self._without_disc(u, obj)
+            if q is None or not q.ok:
+                return None
+            refused |= 1 << self.plan[u].src
+            asked |= near & ~rest
+        return refused, asked & ~refused
 
     def _own_ok(self, at_index: int, obj: int, src: int, dst: int) -> bool:
         """Does ``obj`` get from ``src`` to ``dst`` with the others as before move ``at_index``?"""
@@ -233,9 +321,25 @@ class _Polisher:
             middle.append(self.plan[u])
         middle.extend(m for t, m in new if t == len(window))
         at = list(self.ats[own[0]])
-        if not replay_ok(self.graph, at, middle, self.deadline) or at != self.ats[ends]:
+        if not self._replay(at, middle) or at != self.ats[ends]:
             return False
         self.plan[own[0] : ends] = middle
+        return True
+
+    def _replay(self, at: list[int], moves: list[Move]) -> bool:
+        """:func:`~rearrange.search.shorten.replay_ok` with the remembered answers
+        (:meth:`_query`); the whole plan is replayed once more by :func:`polish_moves`."""
+        for m in moves:
+            self.deadline.check()
+            if at[m.obj] != m.src:
+                return False
+            mask = 0
+            for j, p in enumerate(at):
+                if j != m.obj:
+                    mask |= 1 << p
+            if (mask >> m.src) & 1 or not self._query(m.src, m.dst, mask, m.obj):
+                return False
+            at[m.obj] = m.dst
         return True
 
     def _prefix_suffix(self, obj: int, window: list[int], a: int, b: int) -> tuple[int, int]:
@@ -281,13 +385,21 @@ class _Polisher:
                     busy |= 1 << p
         own_graph = mover_graph(self.graph, obj)
         labels, pose_face = own_graph.labels, own_graph.pose_face
+        waits = [window[s] for s in range(lo, hi)]
+        settled = self._waiting_answers(obj, waits)
+        if settled is None:
+            return False  # a move of the wait fails wherever obj waits
+        refused, asked = settled
         for c in self.poses:
             if c in used or c == a or pose_face[c] < 0:
                 continue
             if labels[pose_face[c]] & busy & ~(1 << c):
                 continue
             self.deadline.check()
-            if not all(self._ok(window[s], obj, c) for s in range(lo, hi)):
+            bit = 1 << c
+            if refused & bit:
+                continue
+            if asked & bit and not all(self._ok(u, obj, c) for u in waits):
                 continue
             s1 = lo
             while not self._own_ok(self._index(own, window, s1), obj, a, c):

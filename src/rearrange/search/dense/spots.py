@@ -89,6 +89,17 @@ class SpotMaker:
             near = d < 2 * self.r * (1 + 1e-3)
         return near.sum() == 0 or (near.sum() == 1 and d[near][0] >= 0.1 * r)
 
+    def _all_clear(self, pts: list[tuple[float, float]], centres: np.ndarray) -> np.ndarray:
+        """:meth:`clear` (discs of one size) of every point of ``pts`` at once."""
+        if not pts:
+            return np.zeros(0, dtype=bool)
+        xy = np.asarray(pts, dtype=float).reshape(-1, 2)
+        d = np.hypot(centres[:, 0:1] - xy[None, :, 0], centres[:, 1:2] - xy[None, :, 1])
+        near = d < 2 * self.r * (1 + 1e-3)
+        count = near.sum(axis=0)
+        nearest = np.where(near, d, np.inf).min(axis=0, initial=np.inf)
+        return (count == 0) | ((count == 1) & (nearest >= 0.1 * self.r))
+
     def space_for(self, r: float) -> shapely.Polygon:
         """Where the centre of a disc of radius ``r`` may be (cached)."""
         if r not in self._spaces:
@@ -112,21 +123,27 @@ class SpotMaker:
             return self._sized_candidates(
                 graph, occupied, centres, unfinished_goals, kept, deadline
             )
-        chosen = [p for p in kept if self.clear(p, centres)]
+        chosen = [p for p, ok in zip(kept, self._all_clear(kept, centres), strict=True) if ok]
+        if len(chosen) >= self.max_spots:
+            return chosen  # enough spots: no face need be ranked
         cands = _ranked_faces(graph, occupied, unfinished_goals)
         r = self.r
         xy = np.asarray(chosen, dtype=float).reshape(-1, 2)
         to_frame = _frame_map(graph)
         near = _NearSpots(to_frame, r, xy) if to_frame is not None else None
         boxes = None  # made when first needed
+        covered = None  # the faces the spots kept cover (one numpy pass), then new ones
         for _, _, f in cands:
             if len(chosen) >= self.max_spots:
                 break
             deadline.check()
             if near is not None and len(near.pts):
                 if boxes is None:
+                    assert graph._sub is not None
                     boxes = _face_boxes(graph._sub)
-                if near.covers(boxes[f]):
+                if covered is None:
+                    covered, since = near.covers_all(boxes), len(near.pts)
+                if covered[f] or near.covers(boxes[f], since):
                     continue  # every point of the face is within r of a chosen spot
             p = self._deep_point(graph, f)
             if p is None:
@@ -218,6 +235,31 @@ class SpotMaker:
             cost += max(0.0, 1.0 - near / (2 * r))
         cost += 0.02 * float(np.hypot(*(p - here))) / r
         return cost
+
+    def scores(
+        self,
+        pts: np.ndarray,
+        goals_left: np.ndarray,
+        walk_lines: shapely.Geometry | None,
+        here: np.ndarray,
+        reach: np.ndarray | float | None = None,
+        r: float | None = None,
+    ) -> list[float]:
+        """:meth:`score` of every point of ``pts`` (``(K, 2)``), in one pass (the same
+        sums in the same order)."""
+        r = self.r if r is None else r
+        reach = 2 * r if reach is None else reach
+        pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+        cost = [0.0] * len(pts)
+        if len(goals_left):
+            d = np.hypot(goals_left[None, :, 0] - pts[:, 0:1], goals_left[None, :, 1] - pts[:, 1:2])
+            covered = (d < reach).sum(axis=1).tolist()
+            cost = [c + 2.0 * float(k) for c, k in zip(cost, covered, strict=True)]
+        if walk_lines is not None and not walk_lines.is_empty:
+            near = shapely.distance(walk_lines, shapely.points(pts)).tolist()
+            cost = [c + max(0.0, 1.0 - x / (2 * r)) for c, x in zip(cost, near, strict=True)]
+        far = np.hypot(pts[:, 0] - here[0], pts[:, 1] - here[1]).tolist()
+        return [c + 0.02 * x / r for c, x in zip(cost, far, strict=True)]
 
 
 def face_key(graph: RegionGraph, f: int) -> frozenset | None:
@@ -323,12 +365,26 @@ class _NearSpots:
     def add(self, p: tuple[float, float]) -> None:
         self.pts = np.vstack([self.pts, self._into(np.asarray([p]))])
 
-    def covers(self, box: np.ndarray) -> bool:
-        """Some spot has every point of ``box`` (slightly padded) closer than ``r``."""
-        if not len(self.pts):
+    def covers(self, box: np.ndarray, since: int = 0) -> bool:
+        """Some spot (from number ``since`` on) has every point of ``box`` (slightly
+        padded) closer than ``r``."""
+        pts = self.pts[since:]
+        if not len(pts):
             return False
         x0, y0, x1, y1 = box
         pad = 1e-6 * self.limit
-        dx = np.maximum(np.abs(self.pts[:, 0] - (x0 - pad)), np.abs(self.pts[:, 0] - (x1 + pad)))
-        dy = np.maximum(np.abs(self.pts[:, 1] - (y0 - pad)), np.abs(self.pts[:, 1] - (y1 + pad)))
+        dx = np.maximum(np.abs(pts[:, 0] - (x0 - pad)), np.abs(pts[:, 0] - (x1 + pad)))
+        dy = np.maximum(np.abs(pts[:, 1] - (y0 - pad)), np.abs(pts[:, 1] - (y1 + pad)))
         return bool((dx * dx + dy * dy < self.limit * self.limit).any())
+
+    def covers_all(self, boxes: np.ndarray) -> np.ndarray:
+        """:meth:`covers` of every box of ``boxes`` (``(F, 4)``) at once (the same sums)."""
+        if not len(self.pts) or not len(boxes):
+            return np.zeros(len(boxes), dtype=bool)
+        pad = 1e-6 * self.limit
+        px, py = self.pts[None, :, 0], self.pts[None, :, 1]
+        x0, y0 = boxes[:, 0:1] - pad, boxes[:, 1:2] - pad
+        x1, y1 = boxes[:, 2:3] + pad, boxes[:, 3:4] + pad
+        dx = np.maximum(np.abs(px - x0), np.abs(px - x1))
+        dy = np.maximum(np.abs(py - y0), np.abs(py - y1))
+        return (dx * dx + dy * dy < self.limit * self.limit).any(axis=1)
