@@ -75,6 +75,13 @@ class InformedOptions:
     )
     max_super_nodes: int = option(100_000, "most super nodes kept", ge=1, le=10_000_000)
     pruning: bool = option(True, "apply DFS_DP's pruning rules in the local searches")
+    mixed_budget: int = option(
+        4,
+        "discs of different sizes: states per local search, times n, before it waits for a "
+        "retry with a bigger budget (0: none)",
+        ge=0,
+        le=1_000_000,
+    )
     handover: Literal["dense", "clearing", "off"] = option(
         "dense", "the planner taking over where the informed search runs out"
     )
@@ -137,6 +144,7 @@ class Informed(Planner):
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
+        limit_at = deadline.at  # the time limit less the reserve (the wait below ends sooner)
         if math.isfinite(deadline.at):
             # keep time for freeing the search's memory and, when optimizing, for turning the
             # best plan into paths and checking it
@@ -144,6 +152,7 @@ class Informed(Planner):
             inner = Deadline(
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
+            limit_at = inner.at
             if hand_over:
                 wait = min(opts.handover_share * deadline.remaining(), opts.handover_cap)
                 inner = Deadline(min(inner.at, time.perf_counter() + wait), deadline.started)
@@ -159,6 +168,7 @@ class Informed(Planner):
             "expansions": engine.expansions,
             "improvements": engine.improvements,
             "dive_tree_nodes": len(engine.grower.tree) if hasattr(engine, "grower") else 0,
+            "budget_retries": engine.retries,
             "exhausted": exhausted,
         }
         if engine.best is None and hand_over and not deadline.expired():
@@ -172,7 +182,9 @@ class Informed(Planner):
                 stats=stats,
                 message=f"no plan with at most {opts.max_perturbations} perturbations",
             )
-        status = Status.TIMEOUT if timed_out else Status.SOLVED
+        # a plan in hand when the hand-over's wait ends (not the time limit) is solved
+        limited = timed_out and time.perf_counter() >= limit_at
+        status = Status.TIMEOUT if limited else Status.SOLVED
         return PlannerResult(status, moves=engine.best, stats=stats)
 
     def _hand_over(

@@ -110,6 +110,7 @@ class SuperNodeSettings(Protocol):
     level_grace: float
     max_perturbations: int
     max_super_nodes: int
+    mixed_budget: int
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
@@ -175,6 +176,14 @@ class SuperNodeSearch:
         self.best: list[Move] | None = None
         self.improvements: list[dict[str, Any]] = []
         self.expansions = 0
+        #: discs of different sizes: states a local search may expand before it is set aside
+        #: (:meth:`defer`); ``None``: no budget, uniform discs keep the paper's order
+        factor = int(getattr(options, "mixed_budget", 0))
+        mixed = search.problem.mixed
+        self.node_budget: int | None = factor * max(self.n, 1) if factor and mixed else None
+        #: set-aside searches: (key, seq, node, routes, perturbations, truncations)
+        self.deferred: list[tuple[int, int, int, RouteKey, int, int]] = []
+        self.retries = 0
 
     @property
     def super_nodes(self) -> int:
@@ -366,12 +375,14 @@ class SuperNodeSearch:
                 if level + 1 + lb < self.limit():
                     self.queue_pending(routes, level + 1, lb, base + rank)
                 continue
-            res = self.search.run(root, route_dict(routes), deadline)
+            res = self.search.run(root, route_dict(routes), deadline, self.node_budget)
             if res.solved:
                 self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
                 found = True
                 i = len(todo)  # every other choice here needs as many transfers
                 break
+            if res.status == "budget":  # undecided: retried later with a bigger budget
+                self.defer(nid, routes, level + 1, 1)
             if level + 2 < self.limit():
                 self.queue_pending(routes, level + 1, 0, base + rank)
         cursor[1] = i
@@ -385,14 +396,66 @@ class SuperNodeSearch:
         return found
 
     def optimal(self) -> bool:
-        """No queued super node of the level queue can still beat the best plan.
+        """No queued super node of the level queue, nor a set-aside search, can still beat the
+        best plan.
 
         Entries are keyed by level, except that without ``exhaust_level`` a super node's
         tier 1 is queued one level later: the lowest node level queued is then at least the
         top key minus one.
         """
         slack = 0 if self.opts.exhaust_level else 1
-        return not self.level_heap or self.level_heap[0][0] - slack >= self.limit()
+        limit = self.limit()
+        if any(entry[4] < limit for entry in self.deferred):
+            return False
+        return not self.level_heap or self.level_heap[0][0] - slack >= limit
+
+    # ------------------------------------------------------------------ set-aside searches
+    def budget(self, truncations: int) -> int | None:
+        """The node budget of a local search set aside ``truncations`` times (``None``: none).
+
+        It grows fourfold per retry and is lifted on the fourth, so every set-aside search is
+        decided in the end (the search stays exhaustive).
+        """
+        if self.node_budget is None or truncations >= 3:
+            return None
+        return self.node_budget * 4**truncations
+
+    def defer(self, nid: int, routes: RouteKey, perturbations: int, truncations: int) -> None:
+        """Set aside the search of ``routes`` from node ``nid`` that ran out of its budget.
+
+        Discs of different sizes: a failing local search can expand thousands of states
+        (each costing several queries on a graph with copies of poses and buffers counted with
+        the largest radius) where the succeeding one takes about ``n``; the cheap choices of
+        a level are tried first.  A search set aside ``t`` times is retried, with a bigger
+        budget, once the level queue has moved past ``perturbations + t - 1`` (after that
+        level's choices: the first retry comes before the level's random fallback).
+        """
+        key = max(1, perturbations + truncations - 1)
+        entry = (key, next(self.seq), nid, routes, perturbations, truncations)
+        heapq.heappush(self.deferred, entry)
+
+    def retry_due(self) -> bool:
+        """Whether a set-aside search comes before the next level-queue task."""
+        if not self.deferred:
+            return False
+        return not self.level_heap or self.deferred[0][0] < self.level_heap[0][0]
+
+    def retry(self, deadline: Deadline) -> bool:
+        """Retry the first set-aside search with its next budget; ``True`` when it solved."""
+        _, _, nid, routes, perturbations, truncations = heapq.heappop(self.deferred)
+        if perturbations >= self.limit():
+            return False  # it cannot beat the plan found meanwhile
+        deadline.check()
+        self.retries += 1
+        root = self.start if nid < 0 else self.node_root[nid]
+        res = self.search.run(root, route_dict(routes), deadline, self.budget(truncations))
+        if res.status == "budget":
+            self.defer(nid, routes, perturbations, truncations + 1)
+            return False
+        if res.solved:
+            self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
+            return True
+        return False
 
     def dive(self, deadline: Deadline) -> bool:
         """A turn of the dive; ``True`` when a plan was found."""
@@ -411,10 +474,12 @@ class SuperNodeSearch:
         Returns ``True`` when the search space (up to the bound) was exhausted; raises
         ``DeadlineExceeded`` when time runs out.
         """
-        res = self.search.run(self.start, None, deadline)
+        res = self.search.run(self.start, None, deadline, self.node_budget)
         if res.solved:
             self.record(list(res.moves or []), deadline.elapsed())
             return True
+        if res.status == "budget":
+            self.defer(-1, (), 0, 1)
         search = self.search
         self.grower = TreeGrower(
             search,
@@ -431,11 +496,16 @@ class SuperNodeSearch:
         turn = 0
         grace_end = math.inf  # counted in local searches
         soft_end = deadline.elapsed() + 0.9 * deadline.remaining()  # seconds
-        while self.level_heap:
+        while self.level_heap or self.deferred:
             turn += 1
             diving = self.opts.dive != "off" and self.search.searches >= self.opts.dive_after
             from_dive = self.best is None and diving and turn % 2 == 0
-            found = self.dive(deadline) if from_dive else self.step(self.level_heap, deadline)
+            if from_dive:
+                found = self.dive(deadline)
+            elif self.retry_due():
+                found = self.retry(deadline)
+            else:
+                found = self.step(self.level_heap, deadline)
             if found:
                 if self.optimal():
                     return True
