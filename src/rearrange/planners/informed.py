@@ -144,7 +144,7 @@ class Informed(Planner):
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
-        limit_at = deadline.at  # the time limit less the reserve (the wait below ends sooner)
+        limit_at = deadline.at  # the time limit less the reserve (the wait may end sooner)
         if math.isfinite(deadline.at):
             # keep time for freeing the search's memory and, when optimizing, for turning the
             # best plan into paths and checking it
@@ -183,7 +183,7 @@ class Informed(Planner):
                 message=f"no plan with at most {opts.max_perturbations} perturbations",
             )
         # a plan in hand when the hand-over's wait ends (not the time limit) is solved
-        limited = timed_out and time.perf_counter() >= limit_at
+        limited = timed_out and not (inner.at < limit_at and time.perf_counter() < limit_at)
         status = Status.TIMEOUT if limited else Status.SOLVED
         return PlannerResult(status, moves=engine.best, stats=stats)
 
