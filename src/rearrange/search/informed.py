@@ -184,6 +184,12 @@ class SuperNodeSearch:
         #: set-aside searches: (key, seq, node, routes, perturbations, truncations)
         self.deferred: list[tuple[int, int, int, RouteKey, int, int]] = []
         self.retries = 0
+        #: discs of different sizes: a super node's greedy execution (queries on the mover's
+        #: graph) is computed when the node comes up, not when it is queued (most never do);
+        #: uniform discs keep computing it at once (the same caches, so the same plans)
+        self.lazy_members = mixed
+        self.provisional: set[tuple[int, int]] = set()  # level-queue entries keyed lazily
+        self.unranked: set[int] = set()  # nodes whose rank lacks their greedy execution
 
     @property
     def super_nodes(self) -> int:
@@ -230,6 +236,20 @@ class SuperNodeSearch:
             lb = self.lower_bound(routes)
         # every plan found from here (or deeper) has at least g perturbations
         g = max(level + 1, level + lb)
+        seq = next(self.seq)
+        later = g if self.opts.exhaust_level else g + 1
+        if self.lazy_members:
+            # its greedy execution waits until the node comes up: keys with no disc short of
+            # its goal come no later than the true ones (:meth:`_provisional`)
+            nid = self._new(self.start, routes, level, -1, [], rank)
+            self.node_g[nid] = g
+            self.unranked.add(nid)
+            self.provisional.update({(nid, 0), (nid, 1)})
+            heapq.heappush(self.level_heap, (g, 0, rank, lb, -self.n, seq, nid, 0))
+            heapq.heappush(self.level_heap, (later, 1, rank, lb, -self.n, seq, nid, 1))
+            if self.opts.dive == "routes":
+                heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
+            return
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
         # the discs its greedy execution leaves short of their goals count like choice ranks
@@ -237,8 +257,6 @@ class SuperNodeSearch:
         nid = self._new(self.start, routes, level, -1, [], rank)
         self.node_member[nid] = member  # for its choices (greedy executions cost queries)
         self.node_g[nid] = g
-        seq = next(self.seq)
-        later = g if self.opts.exhaust_level else g + 1
         # (level key, tier, rank of the next choice, lb, -goals, seq, node, tier): the rank
         # of the node's first choice is not known before its choices are listed, but it is at
         # least the node's own rank (:meth:`step` re-queues the node once it knows it)
@@ -246,6 +264,38 @@ class SuperNodeSearch:
         heapq.heappush(self.level_heap, (later, 1, rank, lb, -goals, seq, nid, 1))
         if self.opts.dive == "routes":
             heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
+
+    def _member(self, nid: int) -> Arrangement:
+        """Super node ``nid``'s greedy execution; a node queued lazily gets its rank now."""
+        member = self.node_member.get(nid)
+        if member is None:
+            member, _ = greedy_execution(self.search, self.node_root[nid], self._routes(nid))
+            self.node_member[nid] = member
+            if nid in self.unranked:
+                self.unranked.discard(nid)
+                self.node_rank[nid] += self.n - self._goals(member)
+        return member
+
+    def _routes(self, nid: int) -> dict[int, tuple[int, ...]]:
+        return route_dict(self.node_routes[nid])
+
+    def _goals(self, member: Arrangement) -> int:
+        return sum(1 for i, p in enumerate(member) if p == self.n + i)
+
+    def _provisional(self, entry: tuple[int, ...]) -> tuple[int, ...] | None:
+        """The true level-queue entry of a lazily queued one (``None``: it is true already).
+
+        A lazy entry is keyed as if the greedy execution brought every disc to its goal (rank
+        + 0, goals = n), which sorts no later than the true key: popping it, computing the
+        greedy execution and pushing the true entry expands the nodes in the same order as
+        queuing them with their greedy executions would.
+        """
+        nid, tier = entry[-2], entry[-1]
+        if (nid, tier) not in self.provisional:
+            return None
+        self.provisional.discard((nid, tier))
+        goals = self._goals(self._member(nid))
+        return (entry[0], entry[1], self.node_rank[nid], entry[3], -goals, *entry[5:])
 
     def lower_bound(self, routes: RouteKey) -> int:
         """Further perturbations any plan from the super node ``routes`` needs, at least.
@@ -272,9 +322,7 @@ class SuperNodeSearch:
         table = self.table
         root = self.node_root[nid]
         routes = route_dict(self.node_routes[nid])
-        member = self.node_member.get(nid)
-        if member is None:
-            member, _ = greedy_execution(self.search, root, routes)
+        member = self._member(nid)
         # discs still short of their goals in the greedy execution first (ranked there): the
         # perturbations so far did not let them through
         stuck = ranked_objects(table, member)
@@ -342,9 +390,18 @@ class SuperNodeSearch:
         """
         entry = heapq.heappop(heap)
         nid, tier = entry[-2], entry[-1]
+        while heap is self.level_heap and (nid, tier) in self.provisional:
+            if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
+                return False  # no greedy execution for a node that cannot beat the plan
+            true = self._provisional(entry)
+            assert true is not None
+            entry = heapq.heappushpop(heap, true)
+            nid, tier = entry[-2], entry[-1]
         level = self.node_level[nid]
         if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
             return False
+        if nid in self.unranked:
+            self._member(nid)  # a dive-queue node queued lazily: its rank counts below
         root, routes0 = self.node_root[nid], self.node_routes[nid]
         keyed = heap is self.level_heap
         cursor = self.cursors.get((nid, tier))
