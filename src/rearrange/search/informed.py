@@ -181,9 +181,8 @@ class SuperNodeSearch:
         factor = int(getattr(options, "mixed_budget", 0))
         mixed = search.problem.mixed
         self.node_budget: int | None = factor * max(self.n, 1) if factor and mixed else None
-        #: set-aside searches: (key, seq, node, routes, perturbations, truncations, due), a
-        #: heap by key; ``due``: the :meth:`work` from which it may be retried
-        self.deferred: list[tuple[int, int, int, RouteKey, int, int, int]] = []
+        #: set-aside searches: (key, seq, node, routes, perturbations, truncations)
+        self.deferred: list[tuple[int, int, int, RouteKey, int, int]] = []
         self.retries = 0
         #: discs of different sizes: a super node's greedy execution (queries on the mover's
         #: graph) is computed when the node comes up, not when it is queued (most never do);
@@ -483,39 +482,24 @@ class SuperNodeSearch:
 
         Discs of different sizes: a failing local search can expand thousands of states
         (each costing several queries on a graph with copies of poses and buffers counted with
-        the largest radius) where the succeeding one mostly takes about ``n``; the cheap
-        choices of a level are tried first.  A search set aside ``t`` times is retried, with
-        its next budget, once the other searches have expanded as many states as that budget
-        (:meth:`work`; so a needed search waits for at most a constant share of it), or once the
-        level queue has moved past ``perturbations + t - 1`` (after that level's choices:
-        the first retry comes before the level's random fallback), whichever comes first.
+        the largest radius) where the succeeding one takes about ``n``; the cheap choices of
+        a level are tried first.  A search set aside ``t`` times is retried, with a bigger
+        budget, once the level queue has moved past ``perturbations + t - 1`` (after that
+        level's choices: the first retry comes before the level's random fallback).
         """
         key = max(1, perturbations + truncations - 1)
-        share = self.budget(truncations)
-        due = self.work() + (share if share is not None else 64 * (self.node_budget or 0))
-        entry = (key, next(self.seq), nid, routes, perturbations, truncations, due)
+        entry = (key, next(self.seq), nid, routes, perturbations, truncations)
         heapq.heappush(self.deferred, entry)
 
-    def work(self) -> int:
-        """Work of the local searches so far: states expanded, plus ``n`` per search (what the
-        analysis of its root costs, about)."""
-        return self.search.nodes + self.n * self.search.searches
-
-    def retry_due(self) -> int | None:
-        """The index in :attr:`deferred` of the set-aside search to retry now, if any."""
+    def retry_due(self) -> bool:
+        """Whether a set-aside search comes before the next level-queue task."""
         if not self.deferred:
-            return None
-        if not self.level_heap or self.deferred[0][0] < self.level_heap[0][0]:
-            return 0
-        work = self.work()
-        due = [(e[0], e[1], k) for k, e in enumerate(self.deferred) if e[-1] <= work]
-        return min(due)[2] if due else None
+            return False
+        return not self.level_heap or self.deferred[0][0] < self.level_heap[0][0]
 
-    def retry(self, index: int, deadline: Deadline) -> bool:
-        """Retry set-aside search ``index`` with its next budget; ``True`` when it solved."""
-        entry = self.deferred.pop(index)
-        heapq.heapify(self.deferred)
-        _, _, nid, routes, perturbations, truncations, _ = entry
+    def retry(self, deadline: Deadline) -> bool:
+        """Retry the first set-aside search with its next budget; ``True`` when it solved."""
+        _, _, nid, routes, perturbations, truncations = heapq.heappop(self.deferred)
         if perturbations >= self.limit():
             return False  # it cannot beat the plan found meanwhile
         deadline.check()
@@ -573,11 +557,10 @@ class SuperNodeSearch:
             turn += 1
             diving = self.opts.dive != "off" and self.search.searches >= self.opts.dive_after
             from_dive = self.best is None and diving and turn % 2 == 0
-            due = None if from_dive else self.retry_due()
             if from_dive:
                 found = self.dive(deadline)
-            elif due is not None:
-                found = self.retry(due, deadline)
+            elif self.retry_due():
+                found = self.retry(deadline)
             else:
                 found = self.step(self.level_heap, deadline)
             if found:
