@@ -12,6 +12,8 @@ the density and places the discs largest first with the generator's own sampler;
    than the number of distinct radii.
 2. *Planning time* (n = 30, D = 0.2): the default planner's median planning time on each
    kind, and its ratio to the uniform one's (solved runs).  Goal: mixed within 2x of uniform.
+   Also the median CPU seconds of the whole solve (``time.process_time``: the wall clock of
+   a loaded machine is not the planner's) and how many runs were handed over to ``dense``.
 3. *Solved %* of the default planner with all radii distinct, ``--per-cell`` instances per
    (n, D) for n = 10, 20, 30 and D = 0.15, 0.2, ``--time-limit`` (60 s) each.  Goal: 100 %.
 
@@ -110,24 +112,34 @@ def part_planning(seeds: range, n: int, density: float, limit: float) -> None:
         f"2. {DEFAULT_PLANNER} planning time, n = {n}, D = {density}, {len(seeds)} instances, "
         f"{limit:g} s limit (median over solved runs)"
     )
-    base = None
+    base = cpu_base = None
     for kind in KINDS:
-        plan_s, total_s, solved = [], [], 0
+        plan_s, total_s, cpu_s, solved, handed = [], [], [], 0, 0
         for seed in seeds:
-            plan = solve(make(kind, n, density, seed), time_limit=limit, seed=seed)
+            inst = make(kind, n, density, seed)
+            cpu = time.process_time()
+            plan = solve(inst, time_limit=limit, seed=seed)
+            cpu = time.process_time() - cpu
             if plan.status == "solved":
                 solved += 1
                 plan_s.append(plan.stats["planning_seconds"])
                 total_s.append(plan.stats["time"])
+                cpu_s.append(cpu)
+                handed += "handed_over" in plan.stats
         if not plan_s:
             print(f"   {kind:>3} radii: nothing solved")
             continue
         med = statistics.median(plan_s)
         base = base or med
         whole = statistics.median(total_s)
+        cpu_med = statistics.median(cpu_s)
+        cpu_base = cpu_base or cpu_med
         print(
             f"   {kind:>3} radii: solved {solved}/{len(seeds)}, planning {1000 * med:8.1f} ms "
-            f"({med / base:5.2f} x uniform), whole solve {1000 * whole:8.1f} ms"
+            f"({med / base:5.2f} x uniform), whole solve {1000 * whole:8.1f} ms, "
+            f"CPU {1000 * cpu_med:8.1f} ms ({cpu_med / cpu_base:5.2f} x), "
+            f"handed over {handed}",
+            flush=True,
         )
 
 
