@@ -20,7 +20,19 @@ must park (the paper's 1- and 2-buffer instances never do); otherwise after
 ``handover_after`` local searches without a plan, a work budget that gives the same answer on
 any machine; or, when the time limit is short, after ``handover_share`` of it but at most
 ``handover_cap`` seconds; or when the super nodes are exhausted.  The hand-over never claims
-``infeasible``: without a plan it reports ``timeout``.
+``infeasible``: without a plan it reports ``timeout``; a plan in hand when the wait ends is
+``solved`` (the time limit did not stop it).
+
+Discs of different sizes
+------------------------
+A local search there costs several times a uniform one (each pose counts with the largest
+radius that may stand on it, and copies of the small discs' poses add circles to every
+graph), and a few failing ones expand thousands of states while the succeeding one takes
+about ``n``.  So each gets a budget of ``mixed_budget`` (4) times ``n`` states and is set
+aside when it runs out, to be retried with a bigger budget after the rest of its level
+(:meth:`~rearrange.search.informed.SuperNodeSearch.defer`); and a super node's greedy
+execution is computed when the node comes up, not when it is queued.  Uniform instances
+search exactly as before (no budget, same order, same caches, same plans).
 
 References
 ----------
