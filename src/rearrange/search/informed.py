@@ -273,15 +273,13 @@ class SuperNodeSearch:
         """Super node ``nid``'s greedy execution; a node queued lazily gets its rank now."""
         member = self.node_member.get(nid)
         if member is None:
-            member, _ = greedy_execution(self.search, self.node_root[nid], self._routes(nid))
+            routes = route_dict(self.node_routes[nid])
+            member, _ = greedy_execution(self.search, self.node_root[nid], routes)
             self.node_member[nid] = member
             if nid in self.unranked:
                 self.unranked.discard(nid)
                 self.node_rank[nid] += self.n - self._goals(member)
         return member
-
-    def _routes(self, nid: int) -> dict[int, tuple[int, ...]]:
-        return route_dict(self.node_routes[nid])
 
     def _goals(self, member: Arrangement) -> int:
         return sum(1 for i, p in enumerate(member) if p == self.n + i)
@@ -474,8 +472,7 @@ class SuperNodeSearch:
     def budget(self, truncations: int) -> int | None:
         """The node budget of a local search set aside ``truncations`` times (``None``: none).
 
-        It grows fourfold per retry and is lifted on the fourth, so every set-aside search is
-        decided in the end (the search stays exhaustive).
+        Fourfold per retry, lifted on the third: every set-aside search is decided in the end.
         """
         if self.node_budget is None or truncations >= 3:
             return None
