@@ -20,7 +20,19 @@ must park (the paper's 1- and 2-buffer instances never do); otherwise after
 ``handover_after`` local searches without a plan, a work budget that gives the same answer on
 any machine; or, when the time limit is short, after ``handover_share`` of it but at most
 ``handover_cap`` seconds; or when the super nodes are exhausted.  The hand-over never claims
-``infeasible``: without a plan it reports ``timeout``.
+``infeasible``: without a plan it reports ``timeout``; a plan in hand when the wait ends is
+``solved`` (the time limit did not stop it).
+
+Discs of different sizes
+------------------------
+A local search there costs several times a uniform one (each pose counts with the largest
+radius that may stand on it, and copies of the small discs' poses add circles to every
+graph), and a few failing ones expand thousands of states while the succeeding one takes
+about ``n``.  So each gets a budget of ``mixed_budget`` (4) times ``n`` states and is set
+aside when it runs out, to be retried with a bigger budget after the rest of its level
+(:meth:`~rearrange.search.informed.SuperNodeSearch.defer`); and a super node's greedy
+execution is computed when the node comes up, not when it is queued.  Uniform instances
+search exactly as before (no budget, same order, same caches, same plans).
 
 References
 ----------
@@ -75,6 +87,13 @@ class InformedOptions:
     )
     max_super_nodes: int = option(100_000, "most super nodes kept", ge=1, le=10_000_000)
     pruning: bool = option(True, "apply DFS_DP's pruning rules in the local searches")
+    mixed_budget: int = option(
+        4,
+        "discs of different sizes: states per local search, times n, before it waits for a "
+        "retry with a bigger budget (0: none)",
+        ge=0,
+        le=1_000_000,
+    )
     handover: Literal["dense", "clearing", "off"] = option(
         "dense", "the planner taking over where the informed search runs out"
     )
@@ -137,6 +156,7 @@ class Informed(Planner):
         search = RoutedSearch(problem, problem.graph(deadline), pruning=opts.pruning)
         engine = SuperNodeSearch(search, rng, opts)
         inner = deadline
+        limit_at = deadline.at  # the time limit less the reserve (the wait may end sooner)
         if math.isfinite(deadline.at):
             # keep time for freeing the search's memory and, when optimizing, for turning the
             # best plan into paths and checking it
@@ -144,6 +164,7 @@ class Informed(Planner):
             inner = Deadline(
                 deadline.at - min(0.5 * deadline.remaining(), reserve), deadline.started
             )
+            limit_at = inner.at
             if hand_over:
                 wait = min(opts.handover_share * deadline.remaining(), opts.handover_cap)
                 inner = Deadline(min(inner.at, time.perf_counter() + wait), deadline.started)
@@ -159,6 +180,7 @@ class Informed(Planner):
             "expansions": engine.expansions,
             "improvements": engine.improvements,
             "dive_tree_nodes": len(engine.grower.tree) if hasattr(engine, "grower") else 0,
+            "budget_retries": engine.retries,
             "exhausted": exhausted,
         }
         if engine.best is None and hand_over and not deadline.expired():
@@ -172,7 +194,9 @@ class Informed(Planner):
                 stats=stats,
                 message=f"no plan with at most {opts.max_perturbations} perturbations",
             )
-        status = Status.TIMEOUT if timed_out else Status.SOLVED
+        # a plan in hand when the hand-over's wait ends (not the time limit) is solved
+        limited = timed_out and not (inner.at < limit_at and time.perf_counter() < limit_at)
+        status = Status.TIMEOUT if limited else Status.SOLVED
         return PlannerResult(status, moves=engine.best, stats=stats)
 
     def _hand_over(

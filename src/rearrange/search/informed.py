@@ -59,6 +59,10 @@ Choices (the paper's sections on arrangement, object and buffer selection)
 * **Many buffers.** Instances needing many buffers are served by an RRT-like dive over
   concrete arrangements that shares the time once ``dive_after`` local searches are done
   (see :class:`SuperNodeSearch`).
+* **Discs of different sizes.** Each local search gets a node budget and is set aside when
+  it runs out (:meth:`SuperNodeSearch.defer`), and super nodes are queued with provisional
+  keys, their greedy executions computed when they come up (:meth:`SuperNodeSearch._provisional`);
+  uniform discs keep the eager order above.
 On a monotone instance the first call (plain DFS_DP from the start) returns the monotone plan,
 so the informed search is as fast as ``dfs_dp`` there.  With ``optimize`` the search goes on
 after the first plan while a plan with fewer transfers is possible and time remains, and lists
@@ -110,6 +114,7 @@ class SuperNodeSettings(Protocol):
     level_grace: float
     max_perturbations: int
     max_super_nodes: int
+    mixed_budget: int
 
 
 _CHUNK = 8  # choices tried per turn before the other queue gets its turn
@@ -175,6 +180,20 @@ class SuperNodeSearch:
         self.best: list[Move] | None = None
         self.improvements: list[dict[str, Any]] = []
         self.expansions = 0
+        #: discs of different sizes: states a local search may expand before it is set aside
+        #: (:meth:`defer`); ``None``: no budget, uniform discs keep the paper's order
+        factor = int(getattr(options, "mixed_budget", 0))
+        mixed = search.problem.mixed
+        self.node_budget: int | None = factor * max(self.n, 1) if factor and mixed else None
+        #: set-aside searches: (key, seq, node, routes, perturbations, truncations)
+        self.deferred: list[tuple[int, int, int, RouteKey, int, int]] = []
+        self.retries = 0
+        #: discs of different sizes: a super node's greedy execution (queries on the mover's
+        #: graph) is computed when the node comes up, not when it is queued (most never do);
+        #: uniform discs keep computing it at once (the same caches, so the same plans)
+        self.lazy_members = mixed
+        self.provisional: set[tuple[int, int]] = set()  # level-queue entries keyed lazily
+        self.unranked: set[int] = set()  # nodes whose rank lacks their greedy execution
 
     @property
     def super_nodes(self) -> int:
@@ -221,6 +240,20 @@ class SuperNodeSearch:
             lb = self.lower_bound(routes)
         # every plan found from here (or deeper) has at least g perturbations
         g = max(level + 1, level + lb)
+        seq = next(self.seq)
+        later = g if self.opts.exhaust_level else g + 1
+        if self.lazy_members:
+            # its greedy execution waits until the node comes up: keys with no disc short of
+            # its goal come no later than the true ones (:meth:`_provisional`)
+            nid = self._new(self.start, routes, level, -1, [], rank)
+            self.node_g[nid] = g
+            self.unranked.add(nid)
+            self.provisional.update({(nid, 0), (nid, 1)})
+            heapq.heappush(self.level_heap, (g, 0, rank, lb, -self.n, seq, nid, 0))
+            heapq.heappush(self.level_heap, (later, 1, rank, lb, -self.n, seq, nid, 1))
+            if self.opts.dive == "routes":
+                heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
+            return
         member, _ = greedy_execution(self.search, self.start, route_dict(routes))
         goals = sum(1 for i, p in enumerate(member) if p == self.n + i)
         # the discs its greedy execution leaves short of their goals count like choice ranks
@@ -228,8 +261,6 @@ class SuperNodeSearch:
         nid = self._new(self.start, routes, level, -1, [], rank)
         self.node_member[nid] = member  # for its choices (greedy executions cost queries)
         self.node_g[nid] = g
-        seq = next(self.seq)
-        later = g if self.opts.exhaust_level else g + 1
         # (level key, tier, rank of the next choice, lb, -goals, seq, node, tier): the rank
         # of the node's first choice is not known before its choices are listed, but it is at
         # least the node's own rank (:meth:`step` re-queues the node once it knows it)
@@ -237,6 +268,36 @@ class SuperNodeSearch:
         heapq.heappush(self.level_heap, (later, 1, rank, lb, -goals, seq, nid, 1))
         if self.opts.dive == "routes":
             heapq.heappush(self.dive_heap, (lb, level, seq, nid, 0))
+
+    def _member(self, nid: int) -> Arrangement:
+        """Super node ``nid``'s greedy execution; a node queued lazily gets its rank now."""
+        member = self.node_member.get(nid)
+        if member is None:
+            routes = route_dict(self.node_routes[nid])
+            member, _ = greedy_execution(self.search, self.node_root[nid], routes)
+            self.node_member[nid] = member
+            if nid in self.unranked:
+                self.unranked.discard(nid)
+                self.node_rank[nid] += self.n - self._goals(member)
+        return member
+
+    def _goals(self, member: Arrangement) -> int:
+        return sum(1 for i, p in enumerate(member) if p == self.n + i)
+
+    def _provisional(self, entry: tuple[int, ...]) -> tuple[int, ...] | None:
+        """The true level-queue entry of a lazily queued one (``None``: it is true already).
+
+        A lazy entry is keyed as if the greedy execution brought every disc to its goal (rank
+        + 0, goals = n), which sorts no later than the true key: popping it, computing the
+        greedy execution and pushing the true entry expands the nodes in the same order as
+        queuing them with their greedy executions would.
+        """
+        nid, tier = entry[-2], entry[-1]
+        if (nid, tier) not in self.provisional:
+            return None
+        self.provisional.discard((nid, tier))
+        goals = self._goals(self._member(nid))
+        return (entry[0], entry[1], self.node_rank[nid], entry[3], -goals, *entry[5:])
 
     def lower_bound(self, routes: RouteKey) -> int:
         """Further perturbations any plan from the super node ``routes`` needs, at least.
@@ -263,9 +324,7 @@ class SuperNodeSearch:
         table = self.table
         root = self.node_root[nid]
         routes = route_dict(self.node_routes[nid])
-        member = self.node_member.get(nid)
-        if member is None:
-            member, _ = greedy_execution(self.search, root, routes)
+        member = self._member(nid)
         # discs still short of their goals in the greedy execution first (ranked there): the
         # perturbations so far did not let them through
         stuck = ranked_objects(table, member)
@@ -333,9 +392,18 @@ class SuperNodeSearch:
         """
         entry = heapq.heappop(heap)
         nid, tier = entry[-2], entry[-1]
+        while heap is self.level_heap and (nid, tier) in self.provisional:
+            if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
+                return False  # no greedy execution for a node that cannot beat the plan
+            true = self._provisional(entry)
+            assert true is not None
+            entry = heapq.heappushpop(heap, true)
+            nid, tier = entry[-2], entry[-1]
         level = self.node_level[nid]
         if (nid, tier) in self.done or self.node_g[nid] >= self.limit():
             return False
+        if nid in self.unranked:
+            self._member(nid)  # a dive-queue node queued lazily: its rank counts below
         root, routes0 = self.node_root[nid], self.node_routes[nid]
         keyed = heap is self.level_heap
         cursor = self.cursors.get((nid, tier))
@@ -366,12 +434,14 @@ class SuperNodeSearch:
                 if level + 1 + lb < self.limit():
                     self.queue_pending(routes, level + 1, lb, base + rank)
                 continue
-            res = self.search.run(root, route_dict(routes), deadline)
+            res = self.search.run(root, route_dict(routes), deadline, self.node_budget)
             if res.solved:
                 self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
                 found = True
                 i = len(todo)  # every other choice here needs as many transfers
                 break
+            if res.status == "budget":  # undecided: retried later with a bigger budget
+                self.defer(nid, routes, level + 1, 1)
             if level + 2 < self.limit():
                 self.queue_pending(routes, level + 1, 0, base + rank)
         cursor[1] = i
@@ -385,14 +455,65 @@ class SuperNodeSearch:
         return found
 
     def optimal(self) -> bool:
-        """No queued super node of the level queue can still beat the best plan.
+        """No queued super node of the level queue, nor a set-aside search, can still beat the
+        best plan.
 
         Entries are keyed by level, except that without ``exhaust_level`` a super node's
         tier 1 is queued one level later: the lowest node level queued is then at least the
         top key minus one.
         """
         slack = 0 if self.opts.exhaust_level else 1
-        return not self.level_heap or self.level_heap[0][0] - slack >= self.limit()
+        limit = self.limit()
+        if any(entry[4] < limit for entry in self.deferred):
+            return False
+        return not self.level_heap or self.level_heap[0][0] - slack >= limit
+
+    # ------------------------------------------------------------------ set-aside searches
+    def budget(self, truncations: int) -> int | None:
+        """The node budget of a local search set aside ``truncations`` times (``None``: none).
+
+        Fourfold per retry, lifted on the third: every set-aside search is decided in the end.
+        """
+        if self.node_budget is None or truncations >= 3:
+            return None
+        return self.node_budget * 4**truncations
+
+    def defer(self, nid: int, routes: RouteKey, perturbations: int, truncations: int) -> None:
+        """Set aside the search of ``routes`` from node ``nid`` that ran out of its budget.
+
+        Discs of different sizes: a failing local search can expand thousands of states
+        (each costing several queries on a graph with copies of poses and buffers counted with
+        the largest radius) where the succeeding one takes about ``n``; the cheap choices of
+        a level are tried first.  A search set aside ``t`` times is retried, with a bigger
+        budget, once the level queue has moved past ``perturbations + t - 1`` (after that
+        level's choices: the first retry comes before the level's random fallback).
+        """
+        key = max(1, perturbations + truncations - 1)
+        entry = (key, next(self.seq), nid, routes, perturbations, truncations)
+        heapq.heappush(self.deferred, entry)
+
+    def retry_due(self) -> bool:
+        """Whether a set-aside search comes before the next level-queue task."""
+        if not self.deferred:
+            return False
+        return not self.level_heap or self.deferred[0][0] < self.level_heap[0][0]
+
+    def retry(self, deadline: Deadline) -> bool:
+        """Retry the first set-aside search with its next budget; ``True`` when it solved."""
+        _, _, nid, routes, perturbations, truncations = heapq.heappop(self.deferred)
+        if perturbations >= self.limit():
+            return False  # it cannot beat the plan found meanwhile
+        deadline.check()
+        self.retries += 1
+        root = self.start if nid < 0 else self.node_root[nid]
+        res = self.search.run(root, route_dict(routes), deadline, self.budget(truncations))
+        if res.status == "budget":
+            self.defer(nid, routes, perturbations, truncations + 1)
+            return False
+        if res.solved:
+            self.record(self.moves_to(nid) + list(res.moves or []), deadline.elapsed())
+            return True
+        return False
 
     def dive(self, deadline: Deadline) -> bool:
         """A turn of the dive; ``True`` when a plan was found."""
@@ -411,10 +532,12 @@ class SuperNodeSearch:
         Returns ``True`` when the search space (up to the bound) was exhausted; raises
         ``DeadlineExceeded`` when time runs out.
         """
-        res = self.search.run(self.start, None, deadline)
+        res = self.search.run(self.start, None, deadline, self.node_budget)
         if res.solved:
             self.record(list(res.moves or []), deadline.elapsed())
             return True
+        if res.status == "budget":
+            self.defer(-1, (), 0, 1)
         search = self.search
         self.grower = TreeGrower(
             search,
@@ -431,11 +554,16 @@ class SuperNodeSearch:
         turn = 0
         grace_end = math.inf  # counted in local searches
         soft_end = deadline.elapsed() + 0.9 * deadline.remaining()  # seconds
-        while self.level_heap:
+        while self.level_heap or self.deferred:
             turn += 1
             diving = self.opts.dive != "off" and self.search.searches >= self.opts.dive_after
             from_dive = self.best is None and diving and turn % 2 == 0
-            found = self.dive(deadline) if from_dive else self.step(self.level_heap, deadline)
+            if from_dive:
+                found = self.dive(deadline)
+            elif self.retry_due():
+                found = self.retry(deadline)
+            else:
+                found = self.step(self.level_heap, deadline)
             if found:
                 if self.optimal():
                     return True
