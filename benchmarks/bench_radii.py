@@ -34,6 +34,7 @@ import statistics
 import time
 
 import numpy as np
+from bench_dense import parse_params
 
 from rearrange.generation import generate_instance, sample_buffers
 from rearrange.generation.instances import _sample_sized_arrangement
@@ -118,7 +119,7 @@ def part_planning(seeds: range, n: int, density: float, limit: float) -> None:
         for seed in seeds:
             inst = make(kind, n, density, seed)
             cpu = time.process_time()
-            plan = solve(inst, time_limit=limit, seed=seed)
+            plan = solve(inst, time_limit=limit, seed=seed, params=PARAMS)
             cpu = time.process_time() - cpu
             if plan.status == "solved":
                 solved += 1
@@ -143,6 +144,9 @@ def part_planning(seeds: range, n: int, density: float, limit: float) -> None:
         )
 
 
+PARAMS: dict = {}  # the default planner's parameters (--param)
+
+
 def part_solved(per_cell: int, limit: float) -> None:
     print(
         f"3. {DEFAULT_PLANNER} solved %, radii all distinct ({SPREAD[0]}:{SPREAD[1]}), "
@@ -153,7 +157,9 @@ def part_solved(per_cell: int, limit: float) -> None:
             statuses: dict[str, int] = {}
             times = []
             for seed in range(per_cell):
-                plan = solve(make("all", n, density, seed), time_limit=limit, seed=seed)
+                plan = solve(
+                    make("all", n, density, seed), time_limit=limit, seed=seed, params=PARAMS
+                )
                 statuses[plan.status] = statuses.get(plan.status, 0) + 1
                 if plan.status == "solved":
                     times.append(plan.stats["time"])
@@ -202,10 +208,20 @@ def main() -> None:
     ap.add_argument("--per-cell", type=int, default=20, help="instances per cell of part 3")
     ap.add_argument("--time-limit", type=float, default=60.0, help="seconds per solve")
     ap.add_argument("--parts", default="1,2,3", help="which parts to run, e.g. 1,2")
+    ap.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a parameter of the default planner (JSON value), e.g. mixed_budget=0",
+    )
     args = ap.parse_args()
     if args.quick:
         args.instances, args.per_cell, args.time_limit = 5, 5, 20.0
     parts = {int(p) for p in args.parts.split(",") if p.strip()}
+    PARAMS.update(parse_params(args.param))
+    if PARAMS:
+        print(f"(parameters {PARAMS})")
     seeds = range(args.instances)
     t = time.perf_counter()
     if 1 in parts:
