@@ -121,7 +121,7 @@ def monotone_windows(
     moves: Sequence[Move],
     deadline: Deadline,
     *,
-    max_span: int = 40,
+    max_span: int = 30,
     max_nodes: int = 2000,
     max_searches: int | None = None,
     stats: dict | None = None,
