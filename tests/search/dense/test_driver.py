@@ -34,7 +34,7 @@ def test_reverse_steps_undo_in_reverse_order():
 
 
 @pytest.mark.parametrize(
-    "bad", [{"attempts": -2}, {"noise": -0.5}, {"optimize": 1}, {"steps_per_n": 0}]
+    "bad", [{"attempts": -1}, {"noise": -0.5}, {"optimize": 1}, {"steps_per_n": 0}]
 )
 def test_bad_options_are_refused(bad):
     with pytest.raises(ValueError):

@@ -21,13 +21,13 @@ parked disc's two moves become one where the plan allows), polished
 (:func:`~rearrange.search.dense.polish.polish_moves`: a disc's run of moves collapsed into
 one at any time within it, or into one park at a pose nobody needs meanwhile; 20-30 % fewer
 transfers at D = 0.3-0.35, ``benchmarks/results/dense_quality.txt``) and the fewest
-transfers are kept. Without ``optimize`` the search stops after ``attempts`` attempts (2
-below 50 discs, 0 from 50 on) once it has a plan (or at once when the plan meets the lower
-bound); with it, it goes on until half the time after the first plan. Then the best plan's
-windows are replaced by monotone plans (:func:`~rearrange.search.windows.monotone_windows`:
-``windows`` searches per disc, or with ``optimize`` the rest of the time), which shortens
-plans far more than further attempts (D = 0.3, n = 50: 1.68x -> 1.46x the bound;
-``benchmarks/results/dense_windows.txt``).
+transfers are kept. Without ``optimize`` the search stops after ``attempts`` attempts (up to
+``attempts_up_to`` discs, none beyond) once it has a plan (or at once when the plan meets
+the lower bound); with it, it goes on until half the time after the first plan. Then the
+best plan's windows are replaced by monotone plans
+(:func:`~rearrange.search.windows.monotone_windows`: ``windows`` searches per disc, or with
+``optimize`` the rest of the time), which shortens plans far more than further attempts (D =
+0.3, n = 50: 1.68x -> 1.46x the bound; ``benchmarks/results/dense_windows.txt``).
 It never claims ``infeasible``: without a plan it keeps trying until the deadline.
 
 Discs of different sizes: every graph is one region graph per radius
@@ -82,11 +82,12 @@ __all__ = ["DenseOptions", "dense_plan"]
 class DenseOptions:
     """Parameters of the dense search (and of the ``dense`` planner), validated when made."""
 
-    attempts: int = option(
-        -1,
-        "attempts after the first plan before returning the best (-1: 2 below 50 discs, "
-        "0 from 50 on, where an attempt costs seconds and the windows shorten more)",
-        ge=-1,
+    attempts: int = option(2, "attempts after the first plan before returning the best", ge=0)
+    attempts_up_to: int = option(
+        49,
+        "make those attempts only up to this many discs (beyond, an attempt costs seconds "
+        "and the windows shorten the first plan more)",
+        ge=0,
     )
     optimize: bool = option(False, "keep making attempts until the deadline, keep the best")
     backward: bool = option(True, "alternate forward attempts with backward ones (from goals)")
@@ -245,7 +246,7 @@ def dense_plan(
     if math.isfinite(deadline.at):
         reserve = min(0.3 * deadline.remaining(), 1.0 + opts.reserve * n)
         inner = Deadline(deadline.at - reserve, deadline.started)
-    attempts = opts.attempts if opts.attempts >= 0 else (2 if n < 50 else 0)
+    attempts = opts.attempts if n <= opts.attempts_up_to else 0
     stats: dict[str, Any] = {"attempts": 0, "forward_plans": 0, "backward_plans": 0, "graphs": 0}
     best = _Best()
     cap = 1.0 if not math.isfinite(inner.at) else min(1.0, 0.05 * max(inner.remaining(), 0.0))
