@@ -25,15 +25,21 @@ def _ends(start, moves):
     return at
 
 
-def test_a_ring_parked_whole_becomes_one_park():
-    """Six discs each taking the next one's place, all parked then sent home (12 moves):
-    after the first park the rest is monotone, so the optimum 7 is reached."""
+def _ring_parked_whole():
+    """The ring of six, every disc parked far away and then sent home: 12 moves."""
     inst = ring(6)
     n = inst.n
     graph = Problem(inst, np.array(_FAR, float)).graph()
-    start = list(range(n))
     moves = [Move(i, i, 2 * n + i) for i in range(n)]
     moves += [Move(i, 2 * n + i, n + i) for i in range(n)]
+    return inst, graph, moves
+
+
+def test_a_ring_parked_whole_becomes_one_park():
+    """Six discs each taking the next one's place, all parked then sent home (12 moves):
+    after the first park the rest is monotone, so the optimum 7 is reached."""
+    inst, graph, moves = _ring_parked_whole()
+    start = list(range(inst.n))
     assert replay_ok(graph, list(start), moves, Deadline.never())
     stats: dict = {}
     short = monotone_windows(graph, start, moves, Deadline.never(), stats=stats)
@@ -51,13 +57,9 @@ def test_a_needed_park_stays():
 
 
 def test_an_expired_deadline_returns_the_plan_as_it_is():
-    inst = ring(6)
-    n = inst.n
-    graph = Problem(inst, np.array(_FAR, float)).graph()
-    moves = [Move(i, i, 2 * n + i) for i in range(n)]
-    moves += [Move(i, 2 * n + i, n + i) for i in range(n)]
+    inst, graph, moves = _ring_parked_whole()
     deadline = Deadline.after(0.0)
-    assert monotone_windows(graph, list(range(n)), moves, deadline) == moves
+    assert monotone_windows(graph, list(range(inst.n)), moves, deadline) == moves
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -78,13 +80,9 @@ def test_dense_plans_stay_valid_and_never_grow(seed):
 
 
 def test_the_work_budget_is_kept():
-    inst = ring(6)
-    n = inst.n
-    graph = Problem(inst, np.array(_FAR, float)).graph()
-    moves = [Move(i, i, 2 * n + i) for i in range(n)]
-    moves += [Move(i, 2 * n + i, n + i) for i in range(n)]
+    inst, graph, moves = _ring_parked_whole()
     stats: dict = {}
     out = monotone_windows(
-        graph, list(range(n)), moves, Deadline.never(), max_searches=0, stats=stats
+        graph, list(range(inst.n)), moves, Deadline.never(), max_searches=0, stats=stats
     )
     assert out == moves and stats == {"window_searches": 0, "window_saved": 0}
