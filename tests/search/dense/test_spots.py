@@ -4,10 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 
 from rearrange.generation import generate_instance
 from rearrange.problem import Problem
 from rearrange.search.dense.spots import _face_boxes, _frame_map, _NearSpots
+
+
+def _score(p, goals_left, walk_lines, here, reach, r):
+    """The spot score of one point, written out plainly (the reference for ``scores``)."""
+    reach = 2 * r if reach is None else reach
+    cost = 0.0
+    if len(goals_left):
+        d = np.hypot(goals_left[:, 0] - p[0], goals_left[:, 1] - p[1])
+        cost += 2.0 * float((d < reach).sum())
+    if walk_lines is not None and not walk_lines.is_empty:
+        near = walk_lines.distance(shapely.Point(p))
+        cost += max(0.0, 1.0 - near / (2 * r))
+    cost += 0.02 * float(np.hypot(*(p - here))) / r
+    return cost
 
 
 @pytest.mark.parametrize(("n", "density", "seed"), [(10, 0.4, 5), (12, 0.3, 2)])
@@ -85,6 +100,6 @@ def test_scores_in_one_pass_are_the_scores_one_by_one():
     maker = SpotMaker(inst.free_space, r, 10)
     for reach, radius in ((None, None), (r + np.full(len(goals), 0.7 * r), 0.7 * r)):
         every = maker.scores(pts, goals, lines, starts[0], reach, radius)
-        one = [maker.score(p, goals, lines, starts[0], reach, radius) for p in pts]
+        one = [_score(p, goals, lines, starts[0], reach, radius or r) for p in pts]
         assert every == one  # the very same floats
     assert maker.scores(pts[:0], goals, lines, starts[0]) == []

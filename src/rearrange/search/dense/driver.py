@@ -211,18 +211,17 @@ def _improve_windows(
     merge and polish again where it changed): ``windows`` searches per disc, or with
     ``optimize`` the second half of the time after the first plan."""
     assert best.moves is not None and best.problem is not None
-    budget = inner
-    if budget.expired():
+    if inner.expired():
         return
     graph = best.problem.graph(inner)
     start = best.problem.initial_arrangement()
     searches = None if opts.optimize else opts.windows * len(start)
-    moves = monotone_windows(graph, start, best.moves, budget, max_searches=searches, stats=stats)
+    moves = monotone_windows(graph, start, best.moves, inner, max_searches=searches, stats=stats)
     if len(moves) < len(best.moves):
         if opts.shorten:
-            moves = shorten_moves(graph, start, moves, budget)
+            moves = shorten_moves(graph, start, moves, inner)
         if opts.polish:
-            moves = polish_moves(graph, start, moves, budget)
+            moves = polish_moves(graph, start, moves, inner)
         best.moves = moves
         best.found_at = time.perf_counter() - t0
         best.history.append((round(best.found_at, 3), len(moves)))
@@ -344,7 +343,8 @@ def dense_plan(
                 best.history.append((round(now, 3), len(moves)))
     except DeadlineExceeded:
         pass
-    if best.moves is not None and best.problem is not None and opts.windows:
+    # a plan at the lower bound cannot get shorter: no window searches for nothing
+    if best.moves is not None and opts.windows and len(best.moves) > bound.value:
         _improve_windows(best, inner, opts, t0, stats)
     stats["seconds"] = time.perf_counter() - t0
     if best.moves is None:

@@ -211,31 +211,6 @@ class SpotMaker:
             self._deep[key] = p
         return p
 
-    def score(
-        self,
-        p: np.ndarray,
-        goals_left: np.ndarray,
-        walk_lines: shapely.Geometry | None,
-        here: np.ndarray,
-        reach: np.ndarray | float | None = None,
-        r: float | None = None,
-    ) -> float:
-        """Lower is better: goals covered (2 each), walks near it (1), a little distance.
-
-        Discs of different sizes: ``r`` is the parked disc's radius and ``reach[k]`` the
-        distance within which it covers goal ``k`` (``r + r_k``); defaults ``r``, ``2r``."""
-        r = self.r if r is None else r
-        reach = 2 * r if reach is None else reach
-        cost = 0.0
-        if len(goals_left):
-            d = np.hypot(goals_left[:, 0] - p[0], goals_left[:, 1] - p[1])
-            cost += 2.0 * float((d < reach).sum())
-        if walk_lines is not None and not walk_lines.is_empty:
-            near = walk_lines.distance(shapely.Point(p))
-            cost += max(0.0, 1.0 - near / (2 * r))
-        cost += 0.02 * float(np.hypot(*(p - here))) / r
-        return cost
-
     def scores(
         self,
         pts: np.ndarray,
@@ -245,8 +220,11 @@ class SpotMaker:
         reach: np.ndarray | float | None = None,
         r: float | None = None,
     ) -> list[float]:
-        """:meth:`score` of every point of ``pts`` (``(K, 2)``), in one pass (the same
-        sums in the same order)."""
+        """Lower is better, per point of ``pts`` (``(K, 2)``), in one pass: goals covered (2
+        each), walks near it (1), a little distance.
+
+        Discs of different sizes: ``r`` is the parked disc's radius and ``reach[k]`` the
+        distance within which it covers goal ``k`` (``r + r_k``); defaults ``r``, ``2r``."""
         r = self.r if r is None else r
         reach = 2 * r if reach is None else reach
         pts = np.asarray(pts, dtype=float).reshape(-1, 2)
